@@ -1,0 +1,132 @@
+"""Parameter groups of the trajectory manager, one frozen dataclass per topic, SI defaults.
+
+The node declares every field as a ROS parameter with these defaults
+(``config/trajectory_manager.yaml`` documents them); ``validate()`` raises
+:class:`~trajectory_manager.errors.InvalidParameter` with the offending value.
+"""
+
+import math
+from dataclasses import dataclass, field, fields
+
+from .errors import InvalidParameter
+
+
+def _require_positive(obj, *names):
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0):
+            raise InvalidParameter(name, value, "a finite number > 0")
+
+
+def _require_non_negative(obj, *names):
+    for name in names:
+        value = getattr(obj, name)
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+            raise InvalidParameter(name, value, "a finite number >= 0")
+
+
+@dataclass(frozen=True)
+class ScheduleParams:
+    """When generation requests are issued (paper section 4.3: 250 ms before the start).
+
+    generation_budget [s]: t2 - t1, the time the generator gets to answer a request.
+    standing_request_period [s]: request period while standing still (t2 = now + budget).
+    tick [s]: servo period; standing t2 are rounded up to a whole tick so splices fall on ticks.
+    """
+
+    generation_budget: float = 0.25
+    standing_request_period: float = 0.25
+    tick: float = 0.001
+
+    def validate(self):
+        _require_positive(self, "generation_budget", "standing_request_period", "tick")
+        return self
+
+
+@dataclass(frozen=True)
+class AcceptanceParams:
+    """Rules for accepting a generated trajectory (docs/interfaces.md, behaviour contract).
+
+    time_tolerance [s]: how far a start time may be from the requested t2 and still match.
+    max_position_jump [rad]: largest |old(t2) - new(t2)| over all joints allowed at a splice.
+    max_velocity_jump [rad/s]: the same for joint velocities.
+    position_limit_margin [rad]: positions may exceed the h7_description joint range by this
+        much before the trajectory is called malformed (the generator validates with margins).
+    velocity_limit_factor [-]: |velocity| may reach this multiple of the velocity limit.
+    """
+
+    time_tolerance: float = 1e-6
+    max_position_jump: float = 1e-3
+    max_velocity_jump: float = 0.05
+    position_limit_margin: float = 0.02
+    velocity_limit_factor: float = 1.5
+
+    def validate(self):
+        _require_positive(self, "time_tolerance", "max_position_jump", "max_velocity_jump",
+                          "velocity_limit_factor")
+        _require_non_negative(self, "position_limit_margin")
+        return self
+
+
+@dataclass(frozen=True)
+class WatchdogParams:
+    """Joint-state feedback watchdog.
+
+    feedback_timeout [s, sim time]: largest feedback age in simulated time.
+    feedback_timeout_wall [s, wall time]: largest feedback age in wall time; catches a stopped
+        simulator in lockstep mode, where the simulated clock stops together with the feedback.
+    require_feedback: if true, no generation is requested before the first /joint_states.
+    """
+
+    feedback_timeout: float = 0.1
+    feedback_timeout_wall: float = 0.5
+    require_feedback: bool = True
+
+    def validate(self):
+        _require_positive(self, "feedback_timeout", "feedback_timeout_wall")
+        return self
+
+
+@dataclass(frozen=True)
+class StreamParams:
+    """How the 1 kHz servo references are sent to the simulator.
+
+    tick [s]: servo period (one /joint_commands point per tick).
+    lookahead [s]: references are sent this far ahead of simulated time; a stall of the
+        manager shorter than this cannot starve the simulator.
+    chunk_duration [s]: length of one /joint_commands message.
+    """
+
+    tick: float = 0.001
+    lookahead: float = 0.05
+    chunk_duration: float = 0.02
+
+    def validate(self):
+        _require_positive(self, "tick", "lookahead", "chunk_duration")
+        if self.chunk_duration < self.tick:
+            raise InvalidParameter("chunk_duration", self.chunk_duration,
+                                   f">= tick ({self.tick} s)")
+        if self.lookahead < self.chunk_duration:
+            raise InvalidParameter("lookahead", self.lookahead,
+                                   f">= chunk_duration ({self.chunk_duration} s)")
+        return self
+
+    @property
+    def ticks_per_chunk(self):
+        """Number of servo ticks in one chunk."""
+        return max(1, int(round(self.chunk_duration / self.tick)))
+
+
+@dataclass(frozen=True)
+class ManagerParams:
+    """All parameter groups of the core manager."""
+
+    schedule: ScheduleParams = field(default_factory=ScheduleParams)
+    acceptance: AcceptanceParams = field(default_factory=AcceptanceParams)
+    watchdog: WatchdogParams = field(default_factory=WatchdogParams)
+    stream: StreamParams = field(default_factory=StreamParams)
+
+    def validate(self):
+        for f in fields(self):
+            getattr(self, f.name).validate()
+        return self

@@ -1,0 +1,120 @@
+"""When to ask the generator for the next trajectory, and the walking phase.
+
+Walking: the request for t2 = the chain tail's ``next_connection_time`` is issued at
+t1 = t2 - generation_budget (paper section 4.3: 250 ms). Standing (no trajectory, or the last
+one has ended): a request every ``standing_request_period`` with t2 = now + budget rounded up to
+a servo tick. Exactly one request per t2. No request while the feedback watchdog is tripped.
+"""
+
+import enum
+from dataclasses import dataclass
+
+from .params import ScheduleParams
+from .sampling import ceil_to_tick
+
+
+class Phase(str, enum.Enum):
+    """Walking phase published on /walking/phase."""
+
+    STANDING = "standing"
+    WALKING = "walking"
+    STOPPING = "stopping"
+    SAFE_STOP = "safe_stop"
+
+
+class RequestState(str, enum.Enum):
+    """Life of one generation request."""
+
+    OPEN = "open"            # waiting for the generator's answer
+    ACCEPTED = "accepted"    # a trajectory was accepted for it
+    REJECTED = "rejected"    # an answer came and was dropped
+    REFUSED = "refused"      # the generator answered ERROR
+    NO_MOTION = "no_motion"  # the generator answered WARN (zero command while standing)
+    CANCELLED = "cancelled"  # another trajectory was accepted first; this t2 is obsolete
+    EXPIRED = "expired"      # t2 passed without an answer
+
+
+@dataclass
+class GenerationRequest:
+    """A request: the trajectory taking over at ``t2`` [s, sim time], continuing
+    ``connected_to`` ("" = from standing), issued at ``issued_at`` [s, sim time]."""
+
+    t2: float
+    connected_to: str
+    issued_at: float
+    state: RequestState = RequestState.OPEN
+
+
+class RequestScheduler:
+    """Issues generation requests and remembers them (to match answers)."""
+
+    def __init__(self, params=None, time_tolerance=1e-6, history=20.0):
+        """history [s]: how long after its t2 a request is remembered (to classify answers)."""
+        self.params = (params or ScheduleParams()).validate()
+        self.time_tolerance = float(time_tolerance)
+        self.history = float(history)
+        self._requests = []
+        self._last_standing = None
+
+    @property
+    def requests(self):
+        """All remembered requests, oldest first."""
+        return list(self._requests)
+
+    def find(self, t2):
+        """The request whose t2 is within tolerance of ``t2`` [s], or None."""
+        for req in self._requests:
+            if abs(req.t2 - t2) <= self.time_tolerance:
+                return req
+        return None
+
+    def open_requests(self):
+        """Requests still waiting for an answer."""
+        return [r for r in self._requests if r.state is RequestState.OPEN]
+
+    def _issue(self, t2, connected_to, now):
+        if self.find(t2) is not None:
+            return None  # exactly one request per t2
+        req = GenerationRequest(t2=float(t2), connected_to=connected_to, issued_at=float(now))
+        self._requests.append(req)
+        return req
+
+    def due(self, now, tail, enabled=True):
+        """The request to issue at sim time ``now`` [s], or None.
+
+        tail: the last accepted trajectory (executing or waiting for its start), or None.
+        enabled: False while the watchdog is tripped (no new requests).
+        """
+        cutoff = now - self.history
+        self._requests = [r for r in self._requests if r.t2 >= cutoff]
+        if not enabled:
+            return None
+        p = self.params
+        if tail is None or now >= tail.end_time:
+            if (self._last_standing is not None
+                    and now - self._last_standing < p.standing_request_period - 1e-9):
+                return None
+            req = self._issue(ceil_to_tick(now + p.generation_budget, p.tick), "", now)
+            if req is not None:
+                self._last_standing = now
+            return req
+        self._last_standing = None
+        t2 = tail.next_connection_time
+        if now >= t2 - p.generation_budget and now < t2:
+            return self._issue(t2, tail.trajectory_id, now)
+        return None
+
+
+def walking_phase(now, executing, has_successor, feedback_ok):
+    """The phase at sim time ``now`` [s].
+
+    executing: the trajectory whose references are in force at ``now`` (or None);
+    has_successor: an accepted trajectory starts after ``now``.
+    """
+    if not feedback_ok:
+        return Phase.SAFE_STOP
+    if executing is None or now >= executing.end_time:
+        return Phase.STANDING
+    if has_successor or now < executing.next_connection_time:
+        return Phase.WALKING
+    return Phase.STOPPING
