@@ -29,7 +29,7 @@ _TYPE_RE = re.compile(rf"^({_NAME})/(?:({_NAME})/)?({_NAME})$")
 
 
 def split_type_name(type_name):
-    """``'geometry_msgs/msg/Twist'`` or ``'geometry_msgs/Twist'`` -> ``('geometry_msgs', 'Twist')``.
+    """``'pkg/msg/Name'`` or ``'pkg/Name'`` -> ``('pkg', 'Name')``.
 
     Raises UnknownMessageType for anything else (services, actions, malformed names).
     """

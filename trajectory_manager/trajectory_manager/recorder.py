@@ -11,6 +11,7 @@ Times are nanoseconds on the recording clock (simulated time in a simulation run
 """
 
 import dataclasses
+import datetime
 import logging
 import os
 import time
@@ -54,6 +55,84 @@ class WriterOptions:
             raise RecorderError(f"chunk_size {self.chunk_size!r} must be > 0 bytes")
         if not self.flush_period > 0:
             raise RecorderError(f"flush_period {self.flush_period!r} must be > 0 s")
+
+
+# Every topic of docs/interfaces.md: what the recorder takes by default.
+PROJECT_TOPICS = (
+    "/cmd_vel", "/walking/step_cycle", "/walking/torso_posture", "/walking/arm_posture",
+    "/walking/payload", "/walking/generation_request", "/walking/plan_request",
+    "/walking/footprints", "/walking/joint_trajectory", "/walking/trajectory_info",
+    "/walking/root_trajectory", "/walking/desired_zmp", "/walking/planned_footprints",
+    "/joint_commands", "/walking/executed", "/walking/phase", "/zmp/desired", "/clock",
+    "/joint_states", "/imu", "/l_sole/wrench", "/r_sole/wrench", "/zmp/measured", "/odom",
+    "/diagnostics",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class RecorderConfig:
+    """What the recorder node records and where (the ``recorder`` node's parameters).
+
+    topics: topic names to record (default: the project's, PROJECT_TOPICS).
+    all_topics: record every topic seen in the graph instead (minus ``exclude``).
+    exclude: topics never recorded in ``all_topics`` mode.
+    output: file path; ``{date}`` is replaced by the start time ``YYYY-mm-dd_HH-MM-SS``.
+    discovery_period: how often the graph is re-checked for new topics [s].
+    queue_depth: subscription history depth [messages]; deep enough for 1 kHz bursts.
+    writer: WriterOptions (chunk size, compression, flush period).
+    """
+
+    topics: tuple = PROJECT_TOPICS
+    all_topics: bool = False
+    exclude: tuple = ("/parameter_events",)
+    output: str = "out/bags/{date}.mcap"
+    discovery_period: float = 0.25
+    queue_depth: int = 1000
+    writer: WriterOptions = WriterOptions()
+
+    def __post_init__(self):
+        if not self.discovery_period > 0:
+            raise RecorderError(
+                f"discovery_period {self.discovery_period!r} must be > 0 s")
+        if int(self.queue_depth) < 1:
+            raise RecorderError(f"queue_depth {self.queue_depth!r} must be >= 1")
+        for t in tuple(self.topics) + tuple(self.exclude):
+            if not isinstance(t, str) or not t.startswith("/"):
+                raise RecorderError(f"topic {t!r} must be an absolute name ('/...')")
+
+
+def select_topics(graph, config, subscribed=()):
+    """Topics to subscribe to now: [(topic, type_name)] from the graph's (name, [types]).
+
+    A topic is taken when it is wanted (listed, or ``all_topics`` and not excluded), not yet
+    subscribed, and has exactly one type (a topic with conflicting types is skipped: its
+    messages could not be decoded with one schema).
+    """
+    wanted = None if config.all_topics else set(config.topics)
+    excluded = set(config.exclude) if config.all_topics else set()
+    out = []
+    for name, types in graph:
+        if name in subscribed or name in excluded:
+            continue
+        if wanted is not None and name not in wanted:
+            continue
+        if len(types) != 1:
+            continue
+        out.append((name, types[0]))
+    return sorted(out)
+
+
+def resolve_output(template, now=None, exists=os.path.exists):
+    """The output path for a ``template`` with ``{date}``; never an existing file (adds _N)."""
+    now = now or datetime.datetime.now()
+    path = template.replace("{date}", now.strftime("%Y-%m-%d_%H-%M-%S"))
+    if not exists(path):
+        return path
+    root, ext = os.path.splitext(path)
+    n = 1
+    while exists(f"{root}_{n}{ext}"):
+        n += 1
+    return f"{root}_{n}{ext}"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,6 +249,11 @@ class BagWriter:
         # The header (and metadata) are on disk from the start: a bag killed before its first
         # message still opens.
         self._file.flush()
+
+    @property
+    def pending(self):
+        """Messages written since the last flush (still in memory)."""
+        return self._pending
 
     # -- topics -------------------------------------------------------------------------------
 

@@ -1,0 +1,77 @@
+"""RecorderConfig, select_topics, resolve_output (the recorder node's ROS-free decisions)."""
+
+import datetime
+import os
+
+import pytest
+import yaml
+
+from trajectory_manager.recorder import (
+    PROJECT_TOPICS, RecorderConfig, WriterOptions, resolve_output, select_topics)
+from trajectory_manager.recorder_errors import RecorderError
+
+GRAPH = [
+    ("/cmd_vel", ["geometry_msgs/msg/Twist"]),
+    ("/joint_states", ["sensor_msgs/msg/JointState"]),
+    ("/parameter_events", ["rcl_interfaces/msg/ParameterEvent"]),
+    ("/rosout", ["rcl_interfaces/msg/Log"]),
+    ("/mixed", ["std_msgs/msg/String", "std_msgs/msg/Float64"]),
+]
+
+
+def test_default_topics_are_the_interface_contract():
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, "..", "..", "docs", "interfaces.md"), encoding="utf-8") as f:
+        doc = f.read()
+    table = [line.split("|")[1] for line in doc.splitlines() if line.startswith("| `/")]
+    documented = set()
+    for cell in table:
+        documented.update(part.strip(" `") for part in cell.split(","))
+    assert set(PROJECT_TOPICS) == documented
+    assert RecorderConfig().topics == PROJECT_TOPICS
+
+
+def test_select_listed_topics_present_in_the_graph():
+    cfg = RecorderConfig(topics=("/cmd_vel", "/odom"))
+    assert select_topics(GRAPH, cfg) == [("/cmd_vel", "geometry_msgs/msg/Twist")]
+    assert select_topics(GRAPH, cfg, subscribed={"/cmd_vel"}) == []
+
+
+def test_select_all_topics_minus_excluded_and_ambiguous():
+    cfg = RecorderConfig(all_topics=True)
+    assert [t for t, _ in select_topics(GRAPH, cfg)] == ["/cmd_vel", "/joint_states", "/rosout"]
+
+
+def test_config_file_matches_the_defaults():
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, "..", "config", "recorder.yaml"), encoding="utf-8") as f:
+        params = yaml.safe_load(f)["recorder"]["ros__parameters"]
+    d, w = RecorderConfig(), WriterOptions()
+    assert tuple(params["topics"]) == d.topics
+    assert params["all_topics"] == d.all_topics and tuple(params["exclude"]) == d.exclude
+    assert params["output"] == d.output
+    assert params["discovery_period"] == d.discovery_period
+    assert params["queue_depth"] == d.queue_depth
+    assert (params["chunk_size"], params["compression"], params["flush_period"]) == (
+        w.chunk_size, w.compression, w.flush_period)
+    assert params["use_sim_time"] is True
+
+
+def test_output_date_and_no_overwrite(tmp_path):
+    now = datetime.datetime(2026, 3, 4, 5, 6, 7)
+    template = str(tmp_path / "{date}.mcap")
+    first = resolve_output(template, now)
+    assert first == str(tmp_path / "2026-03-04_05-06-07.mcap")
+    open(first, "w").close()
+    second = resolve_output(template, now)
+    assert second == str(tmp_path / "2026-03-04_05-06-07_1.mcap")
+
+
+@pytest.mark.parametrize("kwargs", [
+    {"discovery_period": 0.0}, {"queue_depth": 0}, {"topics": ("cmd_vel",)},
+    {"exclude": (3,)},
+])
+def test_bad_config_raises_with_the_value(kwargs):
+    with pytest.raises(RecorderError) as e:
+        RecorderConfig(**kwargs)
+    assert repr(next(iter(kwargs.values()))).strip("(),") in str(e.value)

@@ -1,0 +1,255 @@
+"""The recorder node: writes the chosen topics to an MCAP bag (thin rclpy layer over BagWriter).
+
+Subscriptions are raw (``raw=True``): rclpy hands over the serialized CDR bytes, which go into
+the bag unchanged, so nothing is deserialized. A topic is subscribed when it shows up in the
+graph (re-checked every ``discovery_period``), with the QoS its publishers offer (reliable /
+transient-local only if every publisher offers it, as rosbag2 does), and its publishers' offered
+profiles are stored for playback.
+
+Log time = publish time = receive time on the node's clock (simulated time with
+``use_sim_time``, the default; 0 until the first /clock arrives). Header stamps stay inside the
+messages as they are. Chunks are closed and flushed every ``flush_period`` on the steady clock
+(not sim time: a paused simulation still gets its data to disk), so a killed recorder loses at
+most that much. SIGINT / SIGTERM close the file with its summary and footer.
+
+Run: ``ros2 run trajectory_manager recorder`` or
+``python -m trajectory_manager.recorder_node --ros-args -p output:=out/bags/run.mcap``.
+"""
+
+import datetime
+import importlib
+import sys
+
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import (
+    DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rcl_interfaces.msg import SetParametersResult
+
+from .recorder import (
+    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, resolve_output,
+    select_topics)
+from .recorder_errors import RecorderError
+
+NODE_NAME = "recorder"
+# Log problems at most this often per kind [s].
+LOG_THROTTLE_S = 5.0
+# Parameters that only take effect when the bag is opened.
+_START_ONLY = ("output", "chunk_size", "compression", "flush_period")
+_DEFAULTS = RecorderConfig()
+
+
+def _duration(d):
+    """rclpy Duration -> (sec, nsec) as rosbag2 writes it (infinite -> INFINITE_DURATION)."""
+    ns = int(d.nanoseconds)
+    if ns >= INFINITE_DURATION[0] * 10**9 + INFINITE_DURATION[1] or ns < 0:
+        return INFINITE_DURATION
+    return divmod(ns, 10**9)
+
+
+def _policy_name(policy):
+    return policy.name.lower() if hasattr(policy, "name") else "unknown"
+
+
+def offered_profile(qos):
+    """rclpy QoSProfile (of a publisher endpoint) -> QosProfile for the bag metadata."""
+    return QosProfile(
+        history=_policy_name(qos.history),
+        depth=int(qos.depth),
+        reliability=_policy_name(qos.reliability),
+        durability=_policy_name(qos.durability),
+        deadline=_duration(qos.deadline),
+        lifespan=_duration(qos.lifespan),
+        liveliness=_policy_name(qos.liveliness),
+        liveliness_lease_duration=_duration(qos.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
+    )
+
+
+def message_class(type_name):
+    """``'pkg/msg/Name'`` -> the generated Python class (ImportError/AttributeError if none)."""
+    pkg, interface, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{interface}"), name)
+
+
+class RecorderNode(Node):
+    """Records topics into one MCAP file until shut down; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        # The project runs on simulated time: default use_sim_time to true unless it was given.
+        if "use_sim_time" not in self._parameter_overrides:
+            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        w = _DEFAULTS.writer
+        self.declare_parameter("topics", list(_DEFAULTS.topics))
+        self.declare_parameter("all_topics", _DEFAULTS.all_topics)
+        self.declare_parameter("exclude", list(_DEFAULTS.exclude))
+        self.declare_parameter("output", _DEFAULTS.output)
+        self.declare_parameter("discovery_period", _DEFAULTS.discovery_period)
+        self.declare_parameter("queue_depth", _DEFAULTS.queue_depth)
+        self.declare_parameter("chunk_size", w.chunk_size)
+        self.declare_parameter("compression", w.compression)
+        self.declare_parameter("flush_period", w.flush_period)
+        self.config = self._read_config()
+        self.add_on_set_parameters_callback(self._on_parameters)
+
+        self.path = resolve_output(self.config.output)
+        self.writer = BagWriter(self.path, self.config.writer, metadata={
+            "node": self.get_fully_qualified_name(),
+            "started_wall": datetime.datetime.now().isoformat(),
+            "use_sim_time": str(self.get_parameter("use_sim_time").value).lower(),
+            "ROS_DISTRO": "jazzy",
+        })
+        self._subscriptions_by_topic = {}
+        self._skipped = set()
+        self._write_errors = 0
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._flush_timer = self.create_timer(
+            self.config.writer.flush_period, self._on_flush_timer, clock=steady)
+        self._discovery_timer = self.create_timer(
+            self.config.discovery_period, self._discover, clock=steady)
+        self.get_logger().info(
+            f"recording to {self.path} "
+            f"({'all topics' if self.config.all_topics else f'{len(self.config.topics)} topics'},"
+            f" {self.writer.compression}, flush every {self.config.writer.flush_period} s)")
+        self._discover()
+
+    # -- parameters ---------------------------------------------------------------------------
+
+    def _read_config(self, overrides=None):
+        values = {n: self.get_parameter(n).value for n in (
+            "topics", "all_topics", "exclude", "output", "discovery_period", "queue_depth",
+            "chunk_size", "compression", "flush_period")}
+        values.update(overrides or {})
+        return RecorderConfig(
+            topics=tuple(values["topics"] or ()),
+            all_topics=bool(values["all_topics"]),
+            exclude=tuple(values["exclude"] or ()),
+            output=str(values["output"]),
+            discovery_period=float(values["discovery_period"]),
+            queue_depth=int(values["queue_depth"]),
+            writer=WriterOptions(
+                chunk_size=int(values["chunk_size"]),
+                compression=str(values["compression"]),
+                flush_period=float(values["flush_period"]),
+            ),
+        )
+
+    def _on_parameters(self, params):
+        changes = {p.name: p.value for p in params}
+        late = [n for n in _START_ONLY if n in changes]
+        if late:
+            return SetParametersResult(
+                successful=False, reason=f"{late} only take effect at start (bag already open)")
+        try:
+            config = self._read_config(
+                {k: v for k, v in changes.items() if k in (
+                    "topics", "all_topics", "exclude", "discovery_period", "queue_depth")})
+        except (RecorderError, TypeError, ValueError) as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        self.config = config
+        return SetParametersResult(successful=True)
+
+    # -- graph --------------------------------------------------------------------------------
+
+    def _discover(self):
+        if self.writer.closed:
+            return
+        try:
+            graph = self.get_topic_names_and_types()
+        except Exception as e:  # the context is going down
+            self.get_logger().debug(f"graph query failed: {e}")
+            return
+        for topic, type_name in select_topics(
+                graph, self.config, set(self._subscriptions_by_topic) | self._skipped):
+            self._subscribe(topic, type_name)
+
+    def _subscribe(self, topic, type_name):
+        infos = self.get_publishers_info_by_topic(topic)
+        offered = [i.qos_profile for i in infos]
+        try:
+            cls = message_class(type_name)
+            type_hash = str(infos[0].topic_type_hash) if infos else None
+            self.writer.add_topic(topic, type_name, [offered_profile(q) for q in offered],
+                                  type_hash=type_hash)
+        except (RecorderError, ImportError, AttributeError, ValueError) as e:
+            self._skipped.add(topic)
+            self.get_logger().warning(f"not recording {topic} [{type_name}]: {e}")
+            return
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=self.config.queue_depth,
+            reliability=(ReliabilityPolicy.RELIABLE
+                         if offered and all(q.reliability == ReliabilityPolicy.RELIABLE
+                                            for q in offered)
+                         else ReliabilityPolicy.BEST_EFFORT),
+            durability=(DurabilityPolicy.TRANSIENT_LOCAL
+                        if offered and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                                           for q in offered)
+                        else DurabilityPolicy.VOLATILE),
+        )
+        self._subscriptions_by_topic[topic] = self.create_subscription(
+            cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        self.get_logger().info(
+            f"subscribed {topic} [{type_name}] {_policy_name(qos.reliability)}/"
+            f"{_policy_name(qos.durability)}")
+
+    # -- data ---------------------------------------------------------------------------------
+
+    def _on_message(self, topic, data):
+        if self.writer.closed:
+            return
+        stamp = self.get_clock().now().nanoseconds
+        try:
+            self.writer.write(topic, data, stamp)
+        except (OSError, RecorderError) as e:
+            self._write_errors += 1
+            self.get_logger().error(
+                f"cannot write {topic} to {self.path}: {e} ({self._write_errors} lost)",
+                throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _on_flush_timer(self):
+        if self.writer.closed:
+            return
+        try:
+            # Unconditional (not flush_if_due): timer jitter must not push a flush to 2 periods.
+            if self.writer.pending:
+                self.writer.flush()
+        except OSError as e:
+            self.get_logger().error(f"flush of {self.path} failed: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+
+    def close(self):
+        """Finish the bag (summary + footer). Safe to call twice."""
+        if self.writer.closed:
+            return
+        self.writer.close()
+        counts = ", ".join(f"{t}: {n}" for t, n in sorted(self.writer.counts.items()))
+        line = (f"closed {self.path}: {self.writer.message_count} messages ({counts}); "
+                f"longest flush {self.writer.max_flush_duration * 1e3:.2f} ms")
+        if self.context.ok():
+            self.get_logger().info(line)
+        else:  # after a signal the context is gone and /rosout with it
+            print(f"[{NODE_NAME}] {line}", file=sys.stderr, flush=True)
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = RecorderNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.close()  # before anything else can fail: the footer is what matters
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
