@@ -1,0 +1,52 @@
+"""Parameters of the pattern generator, grouped by topic, SI units.
+
+The node declares each field as a ROS parameter with these defaults; config/*.yaml documents
+them. ``GeneratorConfig.from_dict`` builds one from a flat mapping (unknown keys rejected).
+"""
+
+from dataclasses import dataclass, fields, replace
+
+
+@dataclass(frozen=True)
+class GeneratorConfig:
+    #: Sample step of the generated trajectory [s] (the paper used 50 ms on H7's CPU).
+    dt: float = 0.005
+    #: Iteration cap of the ZMP correction (bounds the generation time, paper section 2.2).
+    max_iterations: int = 6
+    #: Stop iterating once the mean |desired - multibody ZMP| is below this [m].
+    zmp_tolerance: float = 0.0005
+    #: Samples held at zero correction at each end: 1 = paper (position only), 2 = position
+    #: and velocity (smooth connection and a true stop).
+    boundary_fixed_samples: int = 2
+    #: Swing foot apex above the ground [m].
+    swing_height: float = 0.04
+    #: Share of single support at its start and end during which the swing foot only moves
+    #: vertically (lift off and touch down straight) [-].
+    swing_vertical_share: float = 0.15
+    #: Nominal hip height above the ankle while walking [m] (0.563 m in the reset pose).
+    hip_height: float = 0.54
+    #: l0 = leg_length_ratio * fully stretched hip-ankle distance (Figure 4) [-].
+    leg_length_ratio: float = 0.97
+    #: Window of the min/mean filters that keep the hip height below sqrt(l0^2 - a^2) [s].
+    hip_height_window: float = 0.3
+    #: Forward offset of the desired ZMP from the sole centre during single support [m].
+    zmp_offset_x: float = 0.0
+    #: Duration of the stopping step, mid double support to standing still [s] (paper: 1.2).
+    stopping_step_duration: float = 1.2
+    #: Single support of the stopping step [s].
+    stopping_single_support: float = 0.55
+    #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
+    stopping_zmp_transfer: float = 0.4
+    #: Double support before the first step when starting from standing [s].
+    start_double_support: float = 0.6
+    #: Time over which torso height/posture and arm joints blend from the connection state into
+    #: the new plan [s].
+    transition_duration: float = 0.4
+
+    @classmethod
+    def from_dict(cls, values):
+        names = {f.name for f in fields(cls)}
+        unknown = set(values) - names
+        if unknown:
+            raise ValueError(f"unknown generator parameters: {sorted(unknown)}")
+        return replace(cls(), **values)

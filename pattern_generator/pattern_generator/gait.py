@@ -1,0 +1,185 @@
+"""The walking timeline: support phases, desired ZMP and swing-foot motion on a sample grid.
+
+Times here are relative to the trajectory's start (its connection time t2 = 0).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidFootprint
+from .footprints import Footprint, other, wrap_angle
+from .profiles import smoothstep5
+
+DOUBLE, LEFT_SUPPORT, RIGHT_SUPPORT = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A support phase [start, end) [s]. In double support the desired ZMP moves from
+    ``zmp_from`` to ``zmp_to`` (2,) [m] along smoothstep5 over [ramp_start, ramp_end]; in single
+    support ``support`` ('l'/'r') carries the robot while ``swing`` moves from ``swing_from``
+    to ``swing_to`` (Footprints)."""
+
+    kind: str
+    start: float
+    end: float
+    zmp_from: np.ndarray
+    zmp_to: np.ndarray
+    ramp_start: float = None
+    ramp_end: float = None
+    support: str = None
+    swing_from: Footprint = None
+    swing_to: Footprint = None
+
+
+@dataclass(frozen=True)
+class Timeline:
+    """The phases of a trajectory and the derived times [s] (relative to its start)."""
+
+    phases: tuple
+    duration: float
+    next_connection: float  # mid double support after the first step (None if it stops)
+    mid_double_support: tuple  # times of the knots of torso posture, after the start
+    feet_at_knots: tuple       # ({'l': Footprint, 'r': Footprint}, ...) at those knots
+
+
+def sole_centre_zmp(fp, offset_x):
+    """Desired ZMP point (2,) [m] of a footprint: its sole centre moved ``offset_x`` forward."""
+    return np.array([fp.x + offset_x * np.cos(fp.yaw), fp.y + offset_x * np.sin(fp.yaw)])
+
+
+def _q(t, dt):
+    """Round a duration to the sample grid (so that connection times fall on samples)."""
+    return round(t / dt) * dt
+
+
+def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=None,
+                   standing_zmp=None):
+    """Phases for ``steps`` starting with ``feet`` = {'l': Footprint, 'r': Footprint} planted.
+
+    Connecting at mid double support: ``ds_elapsed`` [s] of a double support of
+    ``ds_duration`` [s] have passed (the desired ZMP is moving from the ``next_swing`` foot to
+    the other). Starting from standing (``ds_elapsed`` None): the ZMP first moves from between
+    the feet (or from ``standing_zmp`` (2,) [m], the standing robot's COM projection, which is
+    where its ZMP is) to the support foot during cfg.start_double_support.
+    """
+    dt = cfg.dt
+    if not steps:
+        raise InvalidFootprint("no steps to generate")
+    feet = dict(feet)
+    swing = next_swing
+    for k, st in enumerate(steps):
+        if st.footprint.side != swing:
+            raise InvalidFootprint(f"step {k} lands the '{st.footprint.side}' foot but the "
+                                   f"'{swing}' foot is the one to swing")
+        swing = other(swing)
+    off = cfg.zmp_offset_x
+    phases = []
+    support = other(next_swing)
+    p_support = sole_centre_zmp(feet[support], off)
+    if ds_elapsed is None:
+        t = _q(cfg.start_double_support, dt)
+        mid = 0.5 * (sole_centre_zmp(feet["l"], 0.0) + sole_centre_zmp(feet["r"], 0.0))
+        if standing_zmp is not None:
+            mid = np.asarray(standing_zmp, float)
+        phases.append(Phase("double", 0.0, t, mid, p_support, 0.0, t))
+    else:
+        remaining = _q(ds_duration - ds_elapsed, dt)
+        if remaining <= 0:
+            raise InvalidFootprint(f"connection after the end of double support "
+                                   f"({ds_elapsed} of {ds_duration} s)")
+        p_from = sole_centre_zmp(feet[next_swing], off)
+        phases.append(Phase("double", 0.0, remaining, p_from, p_support,
+                            remaining - _q(ds_duration, dt), remaining))
+        t = remaining
+    knots, knot_feet = [], []
+    next_connection = None
+    for k, st in enumerate(steps):
+        last = k == len(steps) - 1
+        side = st.footprint.side
+        support = other(side)
+        p_support = sole_centre_zmp(feet[support], off)
+        ss = _q(st.single_support, dt)
+        phases.append(Phase("single", t, t + ss, p_support, p_support, support=support,
+                            swing_from=feet[side], swing_to=st.footprint))
+        t += ss
+        feet[side] = st.footprint
+        if not last:
+            ds = _q(st.double_support, dt)
+            p_next = sole_centre_zmp(feet[side], off)
+            phases.append(Phase("double", t, t + ds, p_support, p_next, t, t + ds))
+            knots.append(t + _q(ds / 2, dt))
+            knot_feet.append(dict(feet))
+            if k == 0:
+                next_connection = t + _q(ds / 2, dt)
+            t += ds
+        else:
+            transfer = _q(cfg.stopping_zmp_transfer, dt)
+            centre = 0.5 * (sole_centre_zmp(feet["l"], 0.0) + sole_centre_zmp(feet["r"], 0.0))
+            # The stopping step lasts cfg.stopping_step_duration from the mid double support
+            # before it; what its single support and ZMP transfer leave is rest.
+            before = phases[-2]
+            stop_start = (before.ramp_start + before.ramp_end) / 2
+            end = max(t + transfer + dt, _q(stop_start + cfg.stopping_step_duration, dt))
+            if len(steps) == 1 and ds_elapsed is None:
+                end = t + _q(cfg.stopping_step_duration, dt)
+            phases.append(Phase("double", t, end, p_support, centre, t, t + transfer))
+            knots.append(end)
+            knot_feet.append(dict(feet))
+            t = end
+    return Timeline(tuple(phases), t, next_connection, tuple(knots), tuple(knot_feet))
+
+
+def sample_times(timeline, dt):
+    """Sample grid (N,) [s] covering the timeline, both ends included."""
+    n = int(round(timeline.duration / dt)) + 1
+    return dt * np.arange(n)
+
+
+def desired_zmp(timeline, t):
+    """Desired ZMP (N, 2) [m] and support state (N,) (DOUBLE, LEFT_SUPPORT, RIGHT_SUPPORT)."""
+    zmp = np.empty((t.size, 2))
+    support = np.zeros(t.size, dtype=np.int8)
+    for ph in timeline.phases:
+        m = (t >= ph.start - 1e-9) & (t < ph.end - 1e-9)
+        if ph is timeline.phases[-1]:
+            m |= t >= ph.end - 1e-9
+        if ph.kind == "single":
+            zmp[m] = ph.zmp_from
+            support[m] = LEFT_SUPPORT if ph.support == "l" else RIGHT_SUPPORT
+        else:
+            s = smoothstep5((t[m] - ph.ramp_start) / (ph.ramp_end - ph.ramp_start))[:, None]
+            zmp[m] = ph.zmp_from + s * (ph.zmp_to - ph.zmp_from)
+    return zmp, support
+
+
+def sole_trajectories(timeline, feet0, t, cfg):
+    """Sole poses per side: dict side -> (N, 4) array of x, y, z [m], yaw [rad] in odom.
+
+    The swing foot lifts and lands vertically for cfg.swing_vertical_share of single support,
+    moves horizontally along smoothstep5 in between, and rises to cfg.swing_height along
+    64 s^3 (1 - s)^3, so it leaves and touches the ground flat with zero velocity and
+    acceleration.
+    """
+    out = {}
+    for side in ("l", "r"):
+        f = feet0[side]
+        pose = np.tile([f.x, f.y, 0.0, f.yaw], (t.size, 1))
+        for ph in timeline.phases:
+            if ph.kind != "single" or ph.swing_to.side != side:
+                continue
+            a, b = ph.swing_from, ph.swing_to
+            after = t >= ph.end - 1e-9
+            pose[after] = [b.x, b.y, 0.0, b.yaw]
+            m = (t > ph.start) & (t < ph.end - 1e-9)
+            s = (t[m] - ph.start) / (ph.end - ph.start)
+            v = cfg.swing_vertical_share
+            sh = smoothstep5((s - v) / (1.0 - 2.0 * v))
+            dyaw = float(wrap_angle(b.yaw - a.yaw))
+            pose[m, 0] = a.x + sh * (b.x - a.x)
+            pose[m, 1] = a.y + sh * (b.y - a.y)
+            pose[m, 2] = cfg.swing_height * 64.0 * s ** 3 * (1.0 - s) ** 3
+            pose[m, 3] = a.yaw + sh * dyaw
+        out[side] = pose
+    return out

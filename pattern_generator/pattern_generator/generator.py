@@ -1,0 +1,295 @@
+"""The fast generation method that follows the desired ZMP (paper section 3), for 3-step
+online trajectories connected to the executing one (sections 2.3, 4.1).
+
+One call to ``PatternGenerator.generate`` runs, on a uniform sample grid:
+  1. the timeline, desired ZMP and swing-foot trajectories from the steps (gait.py);
+  2. the initial motion: torso posture through the mid double supports, upper-body joints,
+     a first horizontal torso path (the linear inverted pendulum solved with the same banded
+     solver: COM - (z_c/g) COM'' = desired ZMP), the torso height kept under the hip-height
+     limit h <= sqrt(l0^2 - a^2) (Figure 4); everything blended from the connection state;
+  3. leg joints by analytic IK, the multibody ZMP of every link (Eq. 1), and the correction of
+     Eqs. 4-6 added to the torso's horizontal path, repeated until the mean ZMP error is below
+     the tolerance or the iteration cap is reached.
+No Python loop runs over samples: every stage works on whole (N, ...) arrays.
+"""
+
+import time as _time
+
+import numpy as np
+from scipy.ndimage import minimum_filter1d, uniform_filter1d
+
+import h7_description as h7
+
+from .config import GeneratorConfig
+from .footprints import Footprint, wrap_angle
+from .gait import build_timeline, desired_zmp, sample_times, sole_trajectories
+from .kinematics import (com_positions, forward_kinematics, frame_positions, leg_bodies,
+                         load_robot_model)
+from .leg_ik import LegIK
+from .multibody_zmp import GRAVITY, PointMass, first_derivative, multibody_zmp, spin_momentum
+from .profiles import piecewise_smooth, smoothstep5, transition
+from .rotations import rpy_to_matrix, yaw_to_matrix
+from .tridiagonal import solve_correction
+from .trajectory import ConnectionState, Trajectory
+
+LEG_COLUMNS = {
+    "l": np.array([h7.JOINT_NAMES.index(n) for n in h7.LEFT_LEG]),
+    "r": np.array([h7.JOINT_NAMES.index(n) for n in h7.RIGHT_LEG]),
+}
+UPPER_BODY_JOINTS = tuple(n for n in h7.JOINT_NAMES if n not in h7.LEFT_LEG + h7.RIGHT_LEG)
+UPPER_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS])
+
+
+class PatternGenerator:
+    """Generates dynamically stable walking trajectories of the H7 (ROS-free)."""
+
+    def __init__(self, config=None):
+        self.cfg = config or GeneratorConfig()
+        self.model = load_robot_model()
+        self.ik = {s: LegIK(s) for s in ("l", "r")}
+        g = h7.leg_geometry()
+        self.l0 = self.cfg.leg_length_ratio * g.max_hip_to_ankle
+        self.hip_offset = {s: g.hip_for(s) for s in ("l", "r")}
+        self.ankle_to_sole = np.array(g.ankle_to_sole)
+        self.masses = self.model.masses
+        self.inertias = np.stack([b.inertia for b in self.model.bodies])
+        self.foot_body = {s: self.model.body_index(h7.FOOT_LINKS[s]) for s in ("l", "r")}
+        self.legs = leg_bodies(self.model)
+        # COM of the whole robot relative to base_link in the reset pose (root frame): the
+        # offset between the pendulum's mass point and the torso in the first guess.
+        q = h7.reset_pose_array()[None]
+        pos, rot = forward_kinematics(self.model, np.zeros((1, 3)), np.eye(3)[None], q)
+        com = com_positions(self.model, pos, rot)[0]
+        self.com_offset = (self.masses[:, None] * com).sum(0) / self.masses.sum()
+        self.hip_z_offset = self.hip_offset["l"][2]
+
+    # ----------------------------------------------------------------------------------
+    def generate(self, connection, steps, torso_posture=(0.0, 0.0, 0.0),
+                 upper_body_target=None, upper_body_motion=None, payload=()):
+        """Generate the trajectory that continues ``connection`` (a ConnectionState).
+
+        steps: sequence of footprints.Step (the commanded step, one more, the stopping step).
+        torso_posture: (3,) roll, pitch [rad] of the torso and its yaw offset from the feet,
+        reached at the mid double supports. upper_body_target: (22,) angles [rad] of the
+        UPPER_BODY_JOINTS (arms, fingers, neck) to move to, default: keep the current ones.
+        upper_body_motion: optional callable(t (N,) absolute [s]) -> (N, 22) added to the
+        target (for example a periodic arm swing). payload: PointMass objects carried.
+        Returns a Trajectory starting at connection.time.
+        """
+        t_wall = _time.perf_counter()
+        cfg, dt = self.cfg, self.cfg.dt
+        posture = np.asarray(torso_posture, float)
+        if posture.shape != (3,) or not np.all(np.isfinite(posture)):
+            raise ValueError(f"torso_posture must be 3 finite angles, got {torso_posture!r}")
+        standing_zmp = self.com_of(connection)[:2] if connection.standing else None
+        tl = build_timeline(connection.feet, connection.next_swing, steps, cfg,
+                            connection.ds_elapsed, connection.ds_duration, standing_zmp)
+        t = sample_times(tl, dt)
+        n = t.size
+        zmp_des, support = desired_zmp(tl, t)
+        soles = sole_trajectories(tl, connection.feet, t, cfg)
+        sole_rot = {s: yaw_to_matrix(soles[s][:, 3]) for s in soles}
+
+        rpy = self._posture(t, tl, connection, posture)
+        root_rot = rpy_to_matrix(rpy)
+        q = np.zeros((n, len(h7.JOINT_NAMES)))
+        q[:, UPPER_COLUMNS] = self._upper_body(t, connection, upper_body_target,
+                                               upper_body_motion)
+        root_xy, _ = self._initial_xy(t, connection, zmp_des, root_rot)
+        # From rest the centre of mass can only start moving if the ZMP first steps the other
+        # way. During the first double support from standing the desired ZMP is therefore not
+        # prescribed near its start: it fades from wherever the motion puts it (inside the
+        # wide double-support polygon) into the planned one by the time the first foot lifts.
+        free = np.zeros((t.size, 1))
+        if connection.standing:
+            end = tl.phases[0].end
+            free = np.where(t < end, 1.0 - smoothstep5(t / end), 0.0)[:, None]
+        zmp_plan = zmp_des
+        root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
+
+        point_masses = tuple(payload)
+        cache = self._upper_body_cache(root_rot, q, point_masses)
+        errors = []
+        ik_ok = np.ones(n, bool)
+        fixed = cfg.boundary_fixed_samples
+        for it in range(cfg.max_iterations + 1):
+            root_pos = np.column_stack([root_xy, root_z])
+            ik_ok[:] = True
+            for s in ("l", "r"):
+                res = self.ik[s].solve(root_pos, root_rot, soles[s][:, :3], sole_rot[s])
+                q[:, LEG_COLUMNS[s]] = res.q
+                ik_ok &= res.ok
+            zmp, k = self._zmp(root_pos, root_rot, q, point_masses, cache)
+            zmp_des = (1.0 - free) * zmp_plan + free * zmp
+            e = zmp_des - zmp
+            errors.append(float(np.linalg.norm(e, axis=1).mean()))
+            if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations:
+                break
+            root_xy = root_xy + solve_correction(k, e, dt, fixed)
+
+        root_pos = np.column_stack([root_xy, root_z])
+        traj = Trajectory(
+            t=connection.time + t, dt=dt, q=q, qd=first_derivative(q, dt),
+            root_pos=root_pos, root_vel=first_derivative(root_pos, dt), root_rpy=rpy,
+            root_rot=root_rot, soles=soles, zmp_desired=zmp_des, zmp=zmp, support=support,
+            ik_ok=ik_ok,
+            next_connection_time=(None if tl.next_connection is None
+                                  else connection.time + tl.next_connection),
+            steps=tuple(steps), timeline=tl, zmp_error_history=tuple(errors),
+            generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
+            upper_body_target=q[-1, UPPER_COLUMNS].copy(), payload=point_masses,
+            connected_to=connection.trajectory_id)
+        return traj
+
+    def com_of(self, state):
+        """Whole-body centre of mass (3,) [m] in odom of a ConnectionState's configuration."""
+        rot = rpy_to_matrix(np.asarray(state.root_rpy, float)[None])
+        pos, rot = forward_kinematics(self.model, np.asarray(state.root_pos)[None], rot,
+                                      np.asarray(state.q)[None])
+        com = com_positions(self.model, pos, rot)[0]
+        return (self.masses[:, None] * com).sum(0) / self.masses.sum()
+
+    # ----------------------------------------------------------------------------------
+    def _upper_body_cache(self, root_rot, q, point_masses):
+        """COMs relative to the root (N, U, 3) and spin momentum (N, 3) of the bodies that
+        are not legs (plus carried point masses on them): during the iterations they only
+        translate with the root, so they are computed once per generation."""
+        n = q.shape[0]
+        pos, rot = forward_kinematics(self.model, np.zeros((n, 3)), root_rot, q)
+        upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
+        com = com_positions(self.model, pos, rot)[:, upper]
+        extra = [pos[:, p.body] + rot[:, p.body] @ np.asarray(p.offset)
+                 for p in point_masses if p.body in upper]
+        if extra:
+            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
+        spin = spin_momentum(rot[:, upper], self.inertias[upper], self.cfg.dt)
+        masses = np.concatenate([self.masses[upper],
+                                 [p.mass for p in point_masses if p.body in upper]])
+        return com, spin, masses
+
+    def _zmp(self, root_pos, root_rot, q, point_masses, cache):
+        """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot."""
+        up_com, up_spin, up_masses = cache
+        pos, rot = forward_kinematics(self.model, root_pos, root_rot, q, self.legs)
+        com = com_positions(self.model, pos, rot, self.legs)[:, 1:]
+        masses = self.masses[self.legs]
+        slot = {b: i for i, b in enumerate(self.legs)}
+        extra = [pos[:, 1 + slot[p.body]] + rot[:, 1 + slot[p.body]] @ np.asarray(p.offset)
+                 for p in point_masses if p.body in slot]
+        if extra:
+            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
+            masses = np.concatenate([masses, [p.mass for p in point_masses if p.body in slot]])
+        spin = up_spin + spin_momentum(rot[:, 1:], self.inertias[self.legs], self.cfg.dt)
+        com = np.concatenate([up_com + root_pos[:, None], com], axis=1)
+        terms = multibody_zmp(com, np.concatenate([up_masses, masses]), spin, self.cfg.dt)
+        return terms.zmp, terms.k
+
+    def _posture(self, t, tl, conn, posture):
+        """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw
+        following the mean yaw of the feet plus the commanded offset."""
+        times = [0.0]
+        values = [conn.root_rpy.copy()]
+        prev_yaw = conn.root_rpy[2]
+        for tk, feet in zip(tl.mid_double_support, tl.feet_at_knots):
+            mean_yaw = feet["l"].yaw + 0.5 * float(wrap_angle(feet["r"].yaw - feet["l"].yaw))
+            yaw = prev_yaw + float(wrap_angle(mean_yaw + posture[2] - prev_yaw))
+            prev_yaw = yaw
+            times.append(tk)
+            values.append([posture[0], posture[1], yaw])
+        target = piecewise_smooth(t, times, values)
+        return transition(t, conn.root_rpy, conn.root_rpy_rate, conn.root_rpy_acc, target,
+                          self.cfg.transition_duration)
+
+    def _upper_body(self, t, conn, target, motion):
+        start = conn.q[UPPER_COLUMNS]
+        goal = start if target is None else np.asarray(target, float)
+        if goal.shape != start.shape or not np.all(np.isfinite(goal)):
+            raise ValueError(f"upper_body_target must be {start.shape[0]} finite angles")
+        path = np.tile(goal, (t.size, 1))
+        if motion is not None:
+            path = path + motion(conn.time + t)
+        return transition(t, start, conn.qd[UPPER_COLUMNS], conn.qdd[UPPER_COLUMNS], path,
+                          self.cfg.transition_duration)
+
+    def _initial_xy(self, t, conn, zmp_des, root_rot):
+        """First guess of the torso's horizontal path: the linear inverted pendulum of the
+        whole robot's COM following the desired ZMP, starting from the connection state and
+        ending at rest above the final desired ZMP."""
+        offset = np.einsum("nij,j->ni", root_rot, self.com_offset)[:, :2]
+        z_c = self.cfg.hip_height + self.ankle_to_sole[2] * -1 - self.hip_z_offset \
+            + self.com_offset[2]
+        k = np.full(t.size, z_c / GRAVITY)
+        target = np.tile(zmp_des[-1] - offset[-1], (t.size, 1))
+        base = transition(t, conn.root_pos[:2], conn.root_vel[:2], conn.root_acc[:2], target,
+                          t[-1])
+        dt = self.cfg.dt
+        acc = np.gradient(np.gradient(base, dt, axis=0, edge_order=2), dt, axis=0,
+                          edge_order=2)
+        rhs = zmp_des - offset - (base - k[:, None] * acc)
+        xy = base + solve_correction(k, rhs, dt, fixed=2)
+        acc = np.gradient(np.gradient(xy, dt, axis=0, edge_order=2), dt, axis=0, edge_order=2)
+        return xy, xy + offset - k[:, None] * acc
+
+    def _height(self, t, conn, root_xy, root_rot, soles, sole_rot):
+        """Torso height (N,): nominal, kept below the hip-height limit of each leg, blended
+        from the connection state."""
+        cfg = self.cfg
+        nominal = -self.ankle_to_sole[2] + cfg.hip_height - self.hip_z_offset
+        limit = np.full(t.size, nominal)
+        for s in ("l", "r"):
+            hip = np.einsum("nij,j->ni", root_rot, self.hip_offset[s])
+            ankle = soles[s][:, :3] - np.einsum("nij,j->ni", sole_rot[s], self.ankle_to_sole)
+            a = np.linalg.norm(root_xy + hip[:, :2] - ankle[:, :2], axis=1)
+            h = np.sqrt(np.maximum(self.l0 ** 2 - a ** 2, 0.0))
+            limit = np.minimum(limit, ankle[:, 2] + h - hip[:, 2])
+        w = max(1, int(round(cfg.hip_height_window / cfg.dt)) | 1)
+        # A running minimum then a running mean of the same width never exceeds the limit.
+        smooth = uniform_filter1d(minimum_filter1d(limit, w, mode="nearest"), w,
+                                  mode="nearest")
+        z = transition(t, conn.root_pos[2:3], conn.root_vel[2:3], conn.root_acc[2:3],
+                       smooth[:, None], cfg.transition_duration)
+        return z[:, 0]
+
+
+def standing_state(time=0.0, q=None, root_pos=None, root_rpy=(0.0, 0.0, 0.0), feet=None):
+    """ConnectionState of the robot standing still (defaults: the reset pose at the origin of
+    odom, soles on the ground)."""
+    q = h7.reset_pose_array() if q is None else np.asarray(q, float)
+    model = load_robot_model()
+    rpy = np.asarray(root_rpy, float)
+    if root_pos is None:
+        pos, rot = forward_kinematics(model, np.zeros((1, 3)), rpy_to_matrix(rpy[None]),
+                                      q[None])
+        sole_z = frame_positions(model, pos, rot, h7.SOLE_FRAMES["l"])[0, 2]
+        root_pos = np.array([0.0, 0.0, -sole_z])
+    root_pos = np.asarray(root_pos, float)
+    if feet is None:
+        pos, rot = forward_kinematics(model, root_pos[None], rpy_to_matrix(rpy[None]), q[None])
+        feet = {}
+        for s in ("l", "r"):
+            p = frame_positions(model, pos, rot, h7.SOLE_FRAMES[s])[0]
+            r = rot[0, model.body_index(h7.FOOT_LINKS[s])]
+            feet[s] = Footprint(s, float(p[0]), float(p[1]), float(np.arctan2(r[1, 0], r[0, 0])))
+    z3 = np.zeros(3)
+    z36 = np.zeros(q.shape[0])
+    return ConnectionState(time=float(time), root_pos=root_pos, root_vel=z3, root_acc=z3,
+                           root_rpy=rpy, root_rpy_rate=z3, root_rpy_acc=z3, q=q, qd=z36,
+                           qdd=z36, feet=feet, next_swing="r")
+
+
+__all__ = ["PatternGenerator", "PointMass", "standing_state", "UPPER_BODY_JOINTS"]
+
+
+def generate_from_standing(generator, standing, steps, **kwargs):
+    """The first trajectory: from a standing ConnectionState (zero velocities) into ``steps``.
+
+    The first swing foot is the one of the first step; the desired ZMP first moves from
+    between the feet onto the other foot during GeneratorConfig.start_double_support.
+    """
+    from dataclasses import replace
+
+    if not steps:
+        raise ValueError("no steps to generate")
+    start = replace(standing, next_swing=steps[0].footprint.side, ds_elapsed=None,
+                    ds_duration=None)
+    return generator.generate(start, steps, **kwargs)

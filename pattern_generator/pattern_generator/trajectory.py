@@ -1,0 +1,116 @@
+"""The generated trajectory and the state it hands over at a connection time."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import h7_description as h7
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A generated whole-body trajectory on a uniform grid (all arrays share N samples).
+
+    t: (N,) absolute times [s], t[0] = the connection time it starts at; dt [s].
+    q, qd: (N, 36) joint angles [rad] and velocities [rad/s], h7_description.JOINT_NAMES order.
+    root_pos, root_vel: (N, 3) base_link position [m] and velocity [m/s] in odom;
+    root_rpy: (N, 3) roll, pitch, yaw [rad] (rotation Rz(yaw) Ry(pitch) Rx(roll));
+    root_rot: (N, 3, 3).
+    soles: dict side -> (N, 4) sole x, y, z [m], yaw [rad] in odom.
+    zmp_desired, zmp: (N, 2) desired and multibody ZMP [m] in odom.
+    support: (N,) int8, 0 double, 1 left foot supports, 2 right foot supports.
+    ik_ok: (N,) True where both legs reach their soles.
+    next_connection_time: absolute time [s] of the mid double support after the first step
+    (where the next trajectory connects), or None when the trajectory is only a stop.
+    """
+
+    t: np.ndarray
+    dt: float
+    q: np.ndarray
+    qd: np.ndarray
+    root_pos: np.ndarray
+    root_vel: np.ndarray
+    root_rpy: np.ndarray
+    root_rot: np.ndarray
+    soles: dict
+    zmp_desired: np.ndarray
+    zmp: np.ndarray
+    support: np.ndarray
+    ik_ok: np.ndarray
+    next_connection_time: float
+    steps: tuple
+    timeline: object
+    zmp_error_history: tuple
+    generation_time_s: float
+    torso_posture: np.ndarray
+    upper_body_target: np.ndarray
+    payload: tuple = ()
+    trajectory_id: str = ""
+    connected_to: str = ""
+    joint_names: tuple = h7.JOINT_NAMES
+    info: dict = field(default_factory=dict)
+
+    @property
+    def start_time(self):
+        return float(self.t[0])
+
+    @property
+    def end_time(self):
+        return float(self.t[-1])
+
+    @property
+    def duration(self):
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def iterations(self):
+        return len(self.zmp_error_history) - 1
+
+    @property
+    def zmp_error(self):
+        """|desired - multibody ZMP| per sample (N,) [m]."""
+        return np.linalg.norm(self.zmp_desired - self.zmp, axis=1)
+
+    def index_at(self, time):
+        """Index of the sample at absolute ``time`` [s] (must be on the grid)."""
+        k = int(round((time - self.t[0]) / self.dt))
+        if not 0 <= k < self.t.size or abs(self.t[0] + k * self.dt - time) > 1e-6:
+            raise ValueError(f"time {time} is not a sample of [{self.t[0]}, {self.t[-1]}]")
+        return k
+
+
+@dataclass(frozen=True)
+class ConnectionState:
+    """What a new trajectory must continue at its start time (paper section 2.3).
+
+    time: absolute connection time t2 [s].
+    root_pos/root_vel/root_acc: (3,) base_link in odom [m, m/s, m/s^2];
+    root_rpy/root_rpy_rate/root_rpy_acc: (3,) [rad, rad/s, rad/s^2].
+    q/qd/qdd: (36,) joints [rad, rad/s, rad/s^2].
+    feet: {'l': Footprint, 'r': Footprint} planted at t2.
+    next_swing: the foot that swings first in the new trajectory.
+    ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing).
+    previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
+    torso_posture: (3,) roll, pitch, yaw offset [rad] in force; upper_body: (n,) target in force.
+    """
+
+    time: float
+    root_pos: np.ndarray
+    root_vel: np.ndarray
+    root_acc: np.ndarray
+    root_rpy: np.ndarray
+    root_rpy_rate: np.ndarray
+    root_rpy_acc: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    feet: dict
+    next_swing: str
+    ds_elapsed: float = None
+    ds_duration: float = None
+    previous_next_landing: object = None
+    trajectory_id: str = ""
+
+    @property
+    def standing(self):
+        return self.ds_elapsed is None

@@ -1,0 +1,87 @@
+"""The linear correction of the torso path (paper Eqs. 4-6).
+
+Moving every link horizontally by x_e changes the ZMP by x_e - k x_e'' (Eq. 5) with
+k = sum m z / sum m (z'' + g). Discretised by Eq. 6 on the sample grid this is a tridiagonal
+system. ``solve_correction`` solves it for the ZMP error e (desired minus current):
+
+* ``fixed=1`` (the paper): x_e = 0 at the first and the last sample, every interior equation
+  exact; a tridiagonal solve (LAPACK via scipy.linalg.solve_banded).
+* ``fixed=2``: x_e = 0 on the first two samples, so that the correction changes neither
+  position nor velocity at the connection time, and zero velocity at the end with a free
+  final position, so the robot comes to rest wherever its centre of mass stands above the
+  final desired ZMP. The system then has one more equation than unknowns; it is solved in
+  the least-squares sense through its pentadiagonal normal equations
+  (scipy.linalg.solveh_banded), which spreads the unavoidable error over the time constant
+  sqrt(k) after the connection instead of one sample.
+
+``thomas`` is a plain reference implementation used by the tests.
+"""
+
+import numpy as np
+from scipy import sparse
+from scipy.linalg import solve_banded, solveh_banded
+
+
+def eq6_coefficients(k, dt):
+    """Sub-, main and super-diagonal of Eq. 6 for every sample: (a, b, c), each (N,)."""
+    a = -k / (dt * dt)
+    return a, 1.0 - 2.0 * a, a
+
+
+def thomas(lower, diag, upper, rhs):
+    """Solve a tridiagonal system (reference, O(N) Python loop). lower[0], upper[-1] unused."""
+    n = diag.shape[0]
+    c = np.empty(n)
+    d = np.empty((n,) + rhs.shape[1:])
+    c[0] = upper[0] / diag[0]
+    d[0] = rhs[0] / diag[0]
+    for i in range(1, n):
+        m = diag[i] - lower[i] * c[i - 1]
+        c[i] = upper[i] / m if i < n - 1 else 0.0
+        d[i] = (rhs[i] - lower[i] * d[i - 1]) / m
+    x = np.empty_like(d)
+    x[-1] = d[-1]
+    for i in range(n - 2, -1, -1):
+        x[i] = d[i] - c[i] * x[i + 1]
+    return x
+
+
+def solve_correction(k, e, dt, fixed=2):
+    """Torso offset x_e (N, D) [m] for the ZMP error e (N, D) [m] and coefficients k (N,)."""
+    n = k.shape[0]
+    a, b, c = eq6_coefficients(k, dt)
+    x = np.zeros_like(e)
+    if fixed == 1:
+        ab = np.zeros((3, n - 2))
+        ab[0, 1:] = c[1:-2]
+        ab[1] = b[1:-1]
+        ab[2, :-1] = a[2:-1]
+        x[1:-1] = solve_banded((1, 1), ab, e[1:-1])
+        return x
+    if fixed != 2:
+        raise ValueError(f"fixed must be 1 or 2, got {fixed!r}")
+    # Unknowns u = x_2 .. x_{n-2}; x_0 = x_1 = 0 (connection: same position and velocity);
+    # x_{n-1} = x_{n-2} and at rest after the end (the stop: zero velocity, free position,
+    # so that the robot ends where its centre of mass stands above the final desired ZMP).
+    # Rows: the ZMP equations of samples 1 .. n-1.
+    m = n - 3
+    rows = np.arange(1, n)
+    col = np.clip(np.arange(n + 1) - 2, -1, m - 1)  # x index -> u column (-1: fixed zero)
+    data, ri, ci = [], [], []
+    for coef, shift in ((a, -1), (b, 0), (c, 1)):
+        cols = col[rows + shift]
+        keep = cols >= 0
+        data.append(coef[rows][keep])
+        ri.append(rows[keep] - 1)
+        ci.append(cols[keep])
+    A = sparse.csr_matrix((np.concatenate(data), (np.concatenate(ri), np.concatenate(ci))),
+                          shape=(n - 1, m))
+    ata = (A.T @ A).tocsr()
+    ab = np.zeros((3, m))
+    ab[2] = ata.diagonal(0)
+    ab[1, 1:] = ata.diagonal(1)
+    ab[0, 2:] = ata.diagonal(2)
+    u = solveh_banded(ab, A.T @ e[1:])
+    x[2:-1] = u
+    x[-1] = u[-1]
+    return x
