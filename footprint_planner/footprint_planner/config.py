@@ -1,0 +1,113 @@
+"""Parameters of the nodes as dataclasses, and where the YAML files live (no ROS here).
+
+A node declares one ROS parameter per dataclass field, named ``<group>.<field>`` (for example
+``step_limits.reach_radius``), with the dataclass default; ``build_group`` turns the values
+back into the dataclass (which validates them).
+"""
+
+import dataclasses
+import os
+import sys
+from dataclasses import dataclass
+
+import yaml
+
+from .command import CommandLimits
+from .errors import InvalidParameter
+from .limits import StepLimits
+from .timing import GaitTiming
+
+PACKAGE_NAME = "footprint_planner"
+
+
+@dataclass(frozen=True)
+class PlannerNodeSettings:
+    """The planner node's own parameters.
+
+    ``cmd_timeout`` [s, sim time]: dead-man; a /cmd_vel older than this counts as zero.
+    ``log_throttle`` [s]: at most one log line per kind of warning in this period.
+    """
+
+    cmd_timeout: float = 1.0
+    log_throttle: float = 2.0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if not (isinstance(v, (int, float)) and v > 0.0 and v < float("inf")):
+                raise InvalidParameter(f.name, v, "must be a finite number > 0")
+
+
+#: Parameter groups of footprint_planner_node: prefix -> dataclass ('' = no prefix).
+PLANNER_GROUPS = {"": PlannerNodeSettings, "step_limits": StepLimits, "timing": GaitTiming,
+                  "command": CommandLimits}
+
+
+def parameter_name(prefix, field_name):
+    return f"{prefix}.{field_name}" if prefix else field_name
+
+
+def group_defaults(groups):
+    """Dict parameter name -> default for every field of every group."""
+    out = {}
+    for prefix, cls in groups.items():
+        for f in dataclasses.fields(cls):
+            out[parameter_name(prefix, f.name)] = f.default
+    return out
+
+
+def build_group(cls, prefix, values):
+    """``cls`` built from ``values`` (dict parameter name -> value); raises InvalidParameter."""
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        name = parameter_name(prefix, f.name)
+        if name in values:
+            kwargs[f.name] = values[name]
+    try:
+        return cls(**kwargs)
+    except TypeError as exc:
+        raise InvalidParameter(prefix or cls.__name__, kwargs, str(exc)) from exc
+
+
+def share_dir():
+    """Directory holding this package's ``config/`` (source tree, ament index or prefix)."""
+    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    candidates = [here]
+    if os.environ.get("AMENT_PREFIX_PATH"):
+        try:
+            from ament_index_python.packages import get_package_share_directory
+
+            candidates.append(get_package_share_directory(PACKAGE_NAME))
+        except Exception:  # noqa: BLE001 - not in the index: try the next place
+            pass
+    candidates.append(os.path.join(sys.prefix, "share", PACKAGE_NAME))
+    for c in candidates:
+        if os.path.isdir(os.path.join(c, "config")):
+            return c
+    return None
+
+
+def config_path(name):
+    """Absolute path of ``config/<name>``, or None if it cannot be found."""
+    d = share_dir()
+    path = os.path.join(d, "config", name) if d else None
+    return path if path and os.path.isfile(path) else None
+
+
+def flatten(tree, prefix=""):
+    """Nested dict -> dict of dotted names, as ROS flattens YAML parameters."""
+    out = {}
+    for key, value in tree.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if isinstance(value, dict):
+            out.update(flatten(value, name))
+        else:
+            out[name] = value
+    return out
+
+
+def load_node_parameters(path, node_name):
+    """The flattened ``ros__parameters`` of ``node_name`` in the YAML file ``path``."""
+    with open(path) as f:
+        data = yaml.safe_load(f) or {}
+    return flatten(data.get(node_name, {}).get("ros__parameters", {}))

@@ -1,0 +1,209 @@
+"""The footprint planner: three landings from the desired torso motion (paper section 4.2).
+
+``FootprintPlanner.plan(stance, command, previous_first_landing=None, standing=False)`` returns
+a Plan with
+
+* walking on (non-zero command): the commanded step, one more with the same command and the
+  stopping step (the last landing puts the feet side by side at the neutral width);
+* zero command while walking: only the stopping step;
+* zero command while standing: no footprints.
+
+How a command becomes a step (support-foot frame, ``s`` = +1 for a left swing): the nominal
+torso sits half the neutral width beside the support foot; it moves by the step's torso
+displacement (vx T, dy, dyaw), translation along the mid-step heading; the landing is half the
+neutral width beside the moved torso. ``dy`` = 2 vy T and ``dyaw`` = 2 yaw_rate T (limited to
+``max_turn_per_step``) go to the foot on that side only: a step to the left or a left turn is
+taken by the left foot; if the right foot is next, its step has dy = dyaw = 0 (it lands beside
+and parallel to the support foot) and the motion happens on the next step. Over two steps the
+torso moves (2 vx T, 2 vy T, 2 yaw_rate T): the commanded velocity.
+
+Each landing is then limited (``limits.clamp_landing``); the first landing of a plan that
+continues a previous one is also kept within ``first_landing_max_shift`` [m] and
+``first_landing_max_yaw_shift`` [rad] of that plan's first landing P (Figure 3b: Q -> Q'). The
+reachability limits take precedence: Q' is the feasible point farthest from P on P -> Q'.
+"""
+
+import logging
+import math
+
+import numpy as np
+
+from .command import (CommandConditioner, CommandLimits, is_zero, sanitize_step_cycle,
+                      sanitize_velocity)
+from .errors import InvalidStance
+from .footprint import Footprint, Plan, Stance, other_side, side_sign
+from .geometry import FootGeometry, compose, relative, wrap_angle
+from .limits import (StepLimits, clamp_landing, is_feasible, largest_feasible_on_segment,
+                     validate_limits)
+from .timing import GaitTiming, landing_times
+
+_log = logging.getLogger(__name__)
+
+#: P farther than this from its clamped self [m] means the stance differs from what the
+#: previous plan predicted (only reported, the clamped P is used).
+P_MISMATCH_TOLERANCE = 1e-6
+#: Slack of the final check of a whole plan [m, rad] (rounding of the odom round trip).
+FINAL_TOLERANCE = 1e-7
+
+
+class FootprintPlanner:
+    """Plans footprints; keeps the command state (velocity ramp, step cycle) between plans."""
+
+    def __init__(self, step_limits=None, timing=None, command_limits=None, geometry=None):
+        self.step_limits = step_limits or StepLimits()
+        self.timing = timing or GaitTiming()
+        self.command_limits = command_limits or CommandLimits()
+        self.geometry = geometry or FootGeometry.from_h7()
+        validate_limits(self.step_limits, self.geometry)
+        self.conditioner = CommandConditioner(self.command_limits)
+        self._step_cycle = self.timing.default_step_cycle
+
+    @property
+    def step_cycle(self):
+        """The step cycle [s] in force (last valid commanded one, or the default)."""
+        return self._step_cycle
+
+    def reset(self):
+        """Forget the velocity state (the robot stands still)."""
+        self.conditioner.reset()
+
+    # -- steps ------------------------------------------------------------------------------
+
+    def nominal_step(self, velocity, side, cycle):
+        """Landing of foot ``side`` relative to the support foot (3,) for one step of ``cycle``
+        [s] at ``velocity`` (module docstring), before any limit."""
+        s = side_sign(side)
+        dx = velocity.vx * cycle
+        dy = 2.0 * velocity.vy * cycle if velocity.vy * s > 0.0 else 0.0
+        dyaw = 2.0 * velocity.yaw_rate * cycle if velocity.yaw_rate * s > 0.0 else 0.0
+        turn = self.step_limits.max_turn_per_step
+        dyaw = min(max(dyaw, -turn), turn)
+        half = s * self.geometry.neutral_width / 2.0
+        torso = compose(np.array([0.0, half, 0.0]),
+                        np.array([*_rotated(dx, dy, dyaw / 2.0), dyaw]))
+        return compose(torso, np.array([0.0, half, 0.0]))
+
+    def stop_step(self, side):
+        """The stopping landing relative to the support foot: side by side, parallel."""
+        return np.array([0.0, side_sign(side) * self.geometry.neutral_width, 0.0])
+
+    def _limit(self, rel, side):
+        return clamp_landing(rel[None, :], side_sign(side), self.step_limits, self.geometry)[0]
+
+    def _limit_first(self, rel_q, side, support, previous, warnings, info):
+        """Figure 3b: keep the first landing near the previous plan's P (support frame)."""
+        lim = self.step_limits
+        s = side_sign(side)
+        rel_q = self._limit(rel_q, side)
+        rel_p_raw = relative(support, np.array([previous.x, previous.y, previous.yaw]))
+        rel_p = self._limit(rel_p_raw, side)
+        if np.max(np.abs(rel_p - rel_p_raw)) > P_MISMATCH_TOLERANCE:
+            warnings.append(
+                f"previous first landing P=({previous.x:.4f}, {previous.y:.4f}, "
+                f"{previous.yaw:.4f}) is not reachable from this stance; using the nearest "
+                "reachable landing instead")
+        shift = rel_q[:2] - rel_p[:2]
+        dist = math.hypot(*shift)
+        if dist > lim.first_landing_max_shift:
+            shift = shift * (lim.first_landing_max_shift / dist)
+        dyaw = float(wrap_angle(rel_q[2] - rel_p[2]))
+        dyaw = min(max(dyaw, -lim.first_landing_max_yaw_shift), lim.first_landing_max_yaw_shift)
+        target = np.array([rel_p[0] + shift[0], rel_p[1] + shift[1], rel_p[2] + dyaw])
+        out = largest_feasible_on_segment(rel_p[None, :], target[None, :], s, lim,
+                                          self.geometry)[0]
+        info["first_landing_limited"] = bool(np.max(np.abs(out - rel_q)) > 1e-12)
+        return out
+
+    # -- the plan ---------------------------------------------------------------------------
+
+    def plan(self, stance, command, previous_first_landing=None, standing=False):
+        """Plan the footprints from ``stance`` (Stance at t2) for ``command`` (Command).
+
+        ``previous_first_landing``: Footprint P the previous, connected plan had for the foot
+        that swings next (Figure 3b), or None. ``standing``: the robot stands still at t2 (no
+        velocity to continue; a zero command gives an empty plan). Raises InvalidStance if
+        ``stance`` is not a valid Stance. Bad commands are clamped or rejected (warnings)."""
+        if not isinstance(stance, Stance):
+            raise InvalidStance(f"stance must be a Stance, got {type(stance).__name__}")
+        warnings = []
+        velocity, w = sanitize_velocity(command.vx, command.vy, command.yaw_rate,
+                                        self.command_limits)
+        warnings += w
+        cycle, w = sanitize_step_cycle(command.step_cycle, self.timing, self._step_cycle)
+        warnings += w
+        self._step_cycle = cycle
+        for msg in warnings:
+            _log.debug(msg)
+        if standing:
+            self.conditioner.reset()
+        t2 = float(stance.time)
+        stop = self.timing.stop_step_duration
+        if is_zero(velocity):
+            self.conditioner.reset()
+            if standing:
+                return Plan((), tuple(warnings), (), (), cycle, {"kind": "none"})
+            return self._assemble(stance, [], [self.stop_step(stance.swing_side)], [stop],
+                                  warnings, cycle, {"kind": "stop"})
+        velocities = self.conditioner.step_velocities(t2, velocity, [cycle, cycle])
+        previous = self._usable_previous(previous_first_landing, stance, standing, warnings)
+        return self._assemble(stance, velocities, None, [cycle, cycle, stop], warnings, cycle,
+                              {"kind": "walk"}, previous)
+
+    def _usable_previous(self, previous, stance, standing, warnings):
+        if previous is None or standing:
+            return None
+        values = (previous.x, previous.y, previous.yaw)
+        if not all(math.isfinite(float(v)) for v in values):
+            warnings.append(f"previous first landing {values!r} is not finite: ignored")
+            return None
+        if previous.side != stance.swing_side:
+            warnings.append(f"previous first landing is for foot {previous.side!r} but "
+                            f"{stance.swing_side!r} swings next: ignored")
+            return None
+        return previous
+
+    def _assemble(self, stance, velocities, fixed_rel, durations, warnings, cycle, info,
+                  previous=None):
+        """Chain the steps from the stance, limit each, and stamp the landing times."""
+        support = np.array(stance.support.as_tuple())
+        side = stance.swing_side
+        poses, sides = [], []
+        steps = list(velocities) + [None]
+        if fixed_rel is not None:
+            steps = [None] * len(fixed_rel)
+        for k, velocity in enumerate(steps):
+            if velocity is None:
+                rel = self._limit(self.stop_step(side), side)
+            else:
+                rel = self.nominal_step(velocity, side, cycle)
+                if k == 0 and previous is not None:
+                    rel = self._limit_first(rel, side, support, previous, warnings, info)
+                else:
+                    rel = self._limit(rel, side)
+            landing = compose(support, rel)
+            poses.append(landing)
+            sides.append(side)
+            support, side = landing, other_side(side)
+        supports = [np.array(stance.support.as_tuple())] + poses[:-1]
+        rel_all = relative(np.array(supports), np.array(poses))
+        signs = np.array([side_sign(s) for s in sides])
+        feasible = is_feasible(rel_all, signs, self.step_limits, self.geometry, FINAL_TOLERANCE)
+        if not (np.all(np.isfinite(poses)) and np.all(feasible)):
+            # Cannot happen with validated limits; never hand out an unreachable landing.
+            _log.error("planned landings %r failed the limit check; planning a stop", poses)
+            warnings.append("internal: planned landings failed the limit check; stop planned")
+            return self._assemble(stance, [], [self.stop_step(stance.swing_side)],
+                                  [self.timing.stop_step_duration], warnings, cycle,
+                                  {"kind": "stop"})
+        times = landing_times(stance.time, durations, self.timing.double_support_ratio)
+        footprints = tuple(
+            Footprint(sd, float(p[0]), float(p[1]), float(p[2]), float(t))
+            for sd, p, t in zip(sides, poses, times))
+        vel = tuple(v.as_tuple() for v in velocities)
+        return Plan(footprints, tuple(warnings), vel, tuple(float(d) for d in durations),
+                    float(cycle), info)
+
+
+def _rotated(x, y, yaw):
+    c, s = math.cos(yaw), math.sin(yaw)
+    return c * x - s * y, s * x + c * y

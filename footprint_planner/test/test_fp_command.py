@@ -1,0 +1,72 @@
+"""command.py: sanitising, dead band, ramp."""
+
+import math
+
+import pytest
+
+from footprint_planner.command import (CommandConditioner, CommandLimits, Velocity, ZERO, ramp,
+                                       sanitize_step_cycle, sanitize_velocity)
+from footprint_planner.errors import InvalidParameter
+from footprint_planner.timing import GaitTiming, landing_times
+
+LIM = CommandLimits()
+
+
+@pytest.mark.parametrize("raw,expected,warn", [
+    ((0.1, 0.05, -0.2), Velocity(0.1, 0.05, -0.2), None),
+    ((math.nan, 0.0, 0.0), ZERO, "non-finite"),
+    ((0.0, math.inf, 0.0), ZERO, "non-finite"),
+    (("abc", 0.0, 0.0), ZERO, "non-finite"),
+    ((6.0, 0.0, 0.0), ZERO, "absurd"),
+    ((0.0, 0.0, 11.0), ZERO, "absurd"),
+    ((1.0, -1.0, 1.0), Velocity(0.25, -0.1, 0.3), "clamped"),
+    ((-1.0, 0.0, 0.0), Velocity(-0.1, 0.0, 0.0), "clamped"),
+    ((0.009, -0.009, 0.019), ZERO, None),
+])
+def test_fp_sanitize_velocity(raw, expected, warn):
+    v, warnings = sanitize_velocity(*raw, LIM)
+    assert v == expected
+    if warn is None:
+        assert warnings == []
+    else:
+        assert warn in warnings[0] and repr(raw[0])[:3] in warnings[0]
+
+
+def test_fp_sanitize_step_cycle():
+    t = GaitTiming()
+    assert sanitize_step_cycle(None, t, 1.3) == (1.3, [])
+    assert sanitize_step_cycle(1.0, t, 1.3) == (1.0, [])
+    assert sanitize_step_cycle(50.0, t, 1.3)[0] == 2.0
+    assert "50.0" in sanitize_step_cycle(50.0, t, 1.3)[1][0]
+    assert sanitize_step_cycle(math.nan, t, 1.3)[0] == 1.3
+
+
+def test_fp_ramp_and_conditioner():
+    assert ramp(ZERO, Velocity(1.0, -1.0, 1.0), 0.5, LIM) == Velocity(0.05, -0.05, 0.1)
+    c = CommandConditioner(LIM)
+    assert c.step_velocities(1.0, Velocity(0.25, 0, 0), [1.0, 1.0]) == [
+        Velocity(0.1, 0, 0), Velocity(0.2, 0, 0)]
+    assert c.committed == Velocity(0.1, 0, 0)
+    assert c.step_velocities(1.0, Velocity(0.25, 0, 0), [1.0, 1.0])[0] == Velocity(0.1, 0, 0)
+    assert c.step_velocities(2.0, Velocity(0.25, 0, 0), [1.0, 1.0])[0].vx == pytest.approx(0.2)
+    c.reset()
+    assert c.committed == ZERO
+
+
+def test_fp_landing_times():
+    assert list(landing_times(1.0, [1.0, 2.0, 1.2], 0.2)) == pytest.approx(
+        [1.9, 2.0 + 1.8, 4.0 + 1.08])
+
+
+@pytest.mark.parametrize("kwargs", [{"max_forward_speed": -1.0}, {"reject_speed": 0.1},
+                                    {"reject_yaw_rate": 0.1}, {"deadband_yaw": math.inf}])
+def test_fp_command_limits_reject_bad_values(kwargs):
+    with pytest.raises(InvalidParameter):
+        CommandLimits(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs", [{"double_support_ratio": 1.0}, {"min_step_cycle": 3.0},
+                                    {"default_step_cycle": 0.1}, {"stop_step_duration": 0.0}])
+def test_fp_gait_timing_rejects_bad_values(kwargs):
+    with pytest.raises(InvalidParameter):
+        GaitTiming(**kwargs)

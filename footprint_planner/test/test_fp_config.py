@@ -1,0 +1,21 @@
+"""config/footprint_planner.yaml agrees with the dataclass defaults; groups build and validate."""
+
+import pytest
+
+from footprint_planner.config import (PLANNER_GROUPS, build_group, config_path, group_defaults,
+                                      load_node_parameters)
+from footprint_planner.errors import InvalidParameter
+from footprint_planner.limits import StepLimits
+
+
+def test_fp_yaml_matches_code_defaults():
+    values = load_node_parameters(config_path("footprint_planner.yaml"), "footprint_planner_node")
+    assert values.pop("use_sim_time") is True
+    assert values == pytest.approx(group_defaults(PLANNER_GROUPS))
+
+
+def test_fp_build_group():
+    lim = build_group(StepLimits, "step_limits", {"step_limits.reach_radius": 0.3, "other": 1})
+    assert lim.reach_radius == 0.3 and lim.min_sole_gap == StepLimits().min_sole_gap
+    with pytest.raises(InvalidParameter, match="reach_radius"):
+        build_group(StepLimits, "step_limits", {"step_limits.reach_radius": -1.0})
