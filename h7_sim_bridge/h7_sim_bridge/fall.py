@@ -1,0 +1,87 @@
+"""Fall detection: the project's definition of "the robot fell", as plain thresholds.
+
+The robot has fallen when any of these holds:
+
+- the root (``base_link``) is more than ``max_root_drop`` [m] below its standing height
+  (its height right after reset, soles on the ground);
+- the root is tilted more than ``max_tilt`` [rad] from upright (angle between the root's
+  z axis and the world's z axis);
+- a link other than the allowed ground links (the foot and toe links) touches the ground;
+- optionally (``leg_self_collision_is_fall``), the two legs touch each other.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import h7_description as hd
+
+from .errors import InvalidConfig
+
+#: Links allowed to touch the ground while standing or walking.
+GROUND_LINKS = tuple(hd.FOOT_LINKS[s] for s in "lr") + tuple(hd.TOE_LINKS[s] for s in "lr")
+
+
+@dataclass(frozen=True)
+class FallThresholds:
+    """Fall criteria. ``max_root_drop`` [m], ``max_tilt`` [rad]."""
+
+    max_root_drop: float = 0.15
+    max_tilt: float = math.radians(20.0)
+    allowed_ground_links: tuple = GROUND_LINKS
+    leg_self_collision_is_fall: bool = False
+
+    def __post_init__(self):
+        if not (math.isfinite(self.max_root_drop) and self.max_root_drop > 0.0):
+            raise InvalidConfig(f"max_root_drop must be > 0 m, got {self.max_root_drop!r}")
+        if not (math.isfinite(self.max_tilt) and 0.0 < self.max_tilt < math.pi):
+            raise InvalidConfig(f"max_tilt must be in (0, pi) rad, got {self.max_tilt!r}")
+
+
+@dataclass(frozen=True)
+class FallStatus:
+    """Result of the fall check: ``fallen`` and why (``reasons``, empty when standing).
+
+    ``root_drop`` [m] (positive = below standing height), ``tilt`` [rad].
+    """
+
+    fallen: bool
+    root_drop: float
+    tilt: float
+    reasons: tuple = field(default_factory=tuple)
+
+
+def tilt_of(quaternion_xyzw):
+    """Angle [rad] between the z axis of a frame with orientation (x, y, z, w) and world z.
+
+    Vectorised: ``quaternion_xyzw`` (..., 4) -> (...,).
+    """
+    q = np.asarray(quaternion_xyzw, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y = q[..., 0], q[..., 1]
+    # R[2, 2] of the rotation matrix: cosine of the tilt.
+    return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+
+
+def check_fall(root_height, standing_height, base_orientation, ground_links=(),
+               leg_self_collisions=(), thresholds=FallThresholds()):
+    """Evaluate the fall criteria.
+
+    ``root_height`` and ``standing_height`` [m] in ``odom``; ``base_orientation`` (x, y, z, w);
+    ``ground_links``: names of the robot links touching the ground; ``leg_self_collisions``:
+    pairs of leg links of different legs in contact.
+    """
+    drop = float(standing_height - root_height)
+    tilt = float(tilt_of(base_orientation))
+    reasons = []
+    if drop > thresholds.max_root_drop:
+        reasons.append(f"root {drop:.3f} m below standing height")
+    if tilt > thresholds.max_tilt:
+        reasons.append(f"tilt {math.degrees(tilt):.1f} deg")
+    bad = sorted(set(ground_links) - set(thresholds.allowed_ground_links))
+    if bad:
+        reasons.append("ground contact of " + ", ".join(bad))
+    if thresholds.leg_self_collision_is_fall and leg_self_collisions:
+        reasons.append("legs collide: " + ", ".join(f"{a}/{b}" for a, b in leg_self_collisions))
+    return FallStatus(fallen=bool(reasons), root_drop=drop, tilt=tilt, reasons=tuple(reasons))

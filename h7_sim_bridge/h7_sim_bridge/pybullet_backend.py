@@ -1,0 +1,474 @@
+"""The H7 in PyBullet: ground plane, stiff position servos, sensors from the physics state.
+
+Choices (measured numbers in README.md):
+
+- The URDF is loaded with h7_description.load_pybullet (self-collision on, URDF inertias).
+  Links at most ``collision_tree_distance`` (2) joints apart in the kinematic tree (parent,
+  grandparent, siblings) are exempt from self-collision: their shapes overlap by construction
+  (thigh capsule / hip-yaw box, wrist / hand boxes) and would push the joints apart.
+- Servos: PyBullet POSITION_CONTROL of all 36 joints with the ServoGains and the effort limits of
+  h7_description (explicit PD torques with TORQUE_CONTROL were tried and diverge at 1 kHz on the
+  light finger and toe links unless every gain is tuned to the link's inertia; the motor
+  constraint of POSITION_CONTROL is solved implicitly and tracks to < 0.1 deg).
+- Ground: an infinite plane (GEOM_PLANE) at ``ground_height``; friction see ContactParams.
+- Payload: a separate small sphere body of the payload's mass held by a JOINT_FIXED constraint
+  at the attach point. That is exactly the point mass at a position in the link that the
+  pattern generator assumes; changing the link's mass with changeDynamics would keep the link's
+  centre of mass where it was, which is wrong for a hand-held object.
+"""
+
+import dataclasses
+import logging
+import math
+
+import numpy as np
+import pybullet as p
+
+import h7_description as hd
+
+from .backend import SimBackend
+from .config import SimConfig
+from .errors import BackendClosed, InvalidPayload, InvalidReference, UnknownLink
+from .fall import check_fall
+from .observation import SIDES, Observation
+from .zmp import cross, measured_zmp
+
+_log = logging.getLogger(__name__)
+
+#: Radius [m] of the payload sphere (inertia 2/5 m r^2: a point mass for the dynamics).
+PAYLOAD_RADIUS = 0.02
+#: Largest force [N] the payload's fixed constraint may use (far above 20 kg x any swing).
+PAYLOAD_CONSTRAINT_FORCE = 1.0e4
+#: Height [m] at which the robot is first loaded, before being put on the ground.
+_LOAD_HEIGHT = 1.0
+#: Half extents [m] of the box drawn as the ground (visual only).
+_GROUND_VISUAL_HALF_EXTENTS = (20.0, 20.0, 0.005)
+
+
+class PyBulletBackend(SimBackend):
+    """The H7 simulated by PyBullet (DIRECT by default, GUI with ``config.gui``).
+
+    Constructing it connects, loads the robot and calls ``reset()``.
+    """
+
+    def __init__(self, config=None):
+        self.config = config if config is not None else SimConfig()
+        self.timestep = float(self.config.timestep)
+        self.joint_names = hd.JOINT_NAMES
+        self._client = p.connect(p.GUI if self.config.gui else p.DIRECT)
+        if self._client < 0:
+            raise BackendClosed("cannot connect to PyBullet")
+        self._closed = False
+        c = self._client
+        p.setGravity(0.0, 0.0, -self.config.gravity, physicsClientId=c)
+        p.setTimeStep(self.timestep, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=int(self.config.solver_iterations),
+                                    physicsClientId=c)
+        self._plane = self._make_plane()
+        self._robot = hd.load_pybullet(c, base_position=(0.0, 0.0, _LOAD_HEIGHT),
+                                       self_collision=self.config.self_collision)
+        self._index_model()
+        if self.config.self_collision:
+            self._exempt_neighbour_collisions(self.config.collision_tree_distance)
+        self._set_friction()
+        self._lower, self._upper, self._vmax, effort = hd.joint_limit_arrays(self.joint_names)
+        self._effort = effort * self.config.servo.effort_scale
+        self._payload = None
+        self._warned_clamp = ()
+        self._ticks = 0
+        self._standing_height = 0.0
+        self.reset()
+
+    # ------------------------------------------------------------------ set-up
+    def _make_plane(self):
+        c = self._client
+        shape = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=c)
+        # PyBullet has no visual for planes: a large thin box just below the ground shows it.
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=_GROUND_VISUAL_HALF_EXTENTS,
+                                     visualFramePosition=(0.0, 0.0,
+                                                          -_GROUND_VISUAL_HALF_EXTENTS[2]),
+                                     rgbaColor=(0.75, 0.78, 0.8, 1.0), physicsClientId=c)
+        return p.createMultiBody(0.0, shape, visual,
+                                 basePosition=(0.0, 0.0, self.config.contact.ground_height),
+                                 physicsClientId=c)
+
+    def _index_model(self):
+        c, r = self._client, self._robot
+        n = p.getNumJoints(r, physicsClientId=c)
+        self._link_index = {hd.BASE_LINK: -1}
+        joint_index, self._parent = {}, {}
+        for i in range(n):
+            info = p.getJointInfo(r, i, physicsClientId=c)
+            joint_index[info[1].decode()] = i
+            self._link_index[info[12].decode()] = i
+            self._parent[i] = info[16]
+        self._link_name = {i: name for name, i in self._link_index.items()}
+        self._joint_ids = [joint_index[name] for name in self.joint_names]
+        self._sole_ids = [self._link_index[hd.SOLE_FRAMES[s]] for s in SIDES]
+        self._imu_id = self._link_index[hd.IMU_FRAME]
+        # Contact links of each foot: the foot plate and the toe plate.
+        self._foot_side = {self._link_index[hd.FOOT_LINKS[s]]: k for k, s in enumerate(SIDES)}
+        self._foot_side.update(
+            {self._link_index[hd.TOE_LINKS[s]]: k for k, s in enumerate(SIDES)})
+        self._leg_side = {}
+        for k, s in enumerate(SIDES):
+            for name in hd.LEG_LINKS[s]:
+                self._leg_side[self._link_index[name]] = k
+        # Base inertial frame (PyBullet's base pose is that of the centre of mass).
+        dyn = p.getDynamicsInfo(r, -1, physicsClientId=c)
+        self._base_inertial = (tuple(dyn[3]), tuple(dyn[4]))
+
+    def _ancestors(self, i):
+        out = [i]
+        while i != -1:
+            i = self._parent[i]
+            out.append(i)
+        return out
+
+    def _tree_distance(self, a, b):
+        up_a, up_b = self._ancestors(a), self._ancestors(b)
+        for da, x in enumerate(up_a):
+            if x in up_b:
+                return da + up_b.index(x)
+        return len(up_a) + len(up_b)
+
+    def _exempt_neighbour_collisions(self, distance):
+        links = sorted(self._link_name)
+        for ia, a in enumerate(links):
+            for b in links[ia + 1:]:
+                if self._tree_distance(a, b) <= distance:
+                    p.setCollisionFilterPair(self._robot, self._robot, a, b, 0,
+                                             physicsClientId=self._client)
+
+    def _set_friction(self):
+        cp = self.config.contact
+        # PyBullet multiplies the coefficients of the two bodies: split them evenly.
+        kw = dict(lateralFriction=math.sqrt(cp.lateral_friction),
+                  spinningFriction=math.sqrt(cp.spinning_friction),
+                  restitution=math.sqrt(cp.restitution), physicsClientId=self._client)
+        p.changeDynamics(self._plane, -1, **kw)
+        for link in self._foot_side:
+            p.changeDynamics(self._robot, link, **kw)
+
+    # ------------------------------------------------------------------ helpers
+    def _check_open(self):
+        if self._closed:
+            raise BackendClosed("PyBulletBackend used after close()")
+
+    def _base_link_pose(self):
+        """Pose of the base_link frame (not its centre of mass) in odom."""
+        com_pos, com_orn = p.getBasePositionAndOrientation(self._robot,
+                                                           physicsClientId=self._client)
+        inv_pos, inv_orn = p.invertTransform(*self._base_inertial)
+        pos, orn = p.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
+        return np.array(pos), np.array(orn), np.array(com_pos)
+
+    def _point_velocity(self, point, com, v_com, omega):
+        return np.asarray(v_com) + cross(np.asarray(omega), np.asarray(point) - com)
+
+    def _imu_velocity(self):
+        """Linear velocity [m/s] of the imu_link origin in odom (imu_link is fixed to base)."""
+        c = self._client
+        imu_pos = p.getLinkState(self._robot, self._imu_id, computeForwardKinematics=1,
+                                 physicsClientId=c)[4]
+        com = np.array(p.getBasePositionAndOrientation(self._robot, physicsClientId=c)[0])
+        v_com, omega = p.getBaseVelocity(self._robot, physicsClientId=c)
+        return self._point_velocity(imu_pos, com, v_com, omega)
+
+    def _validate_joint_array(self, name, values):
+        a = np.asarray(values, dtype=float)
+        if a.shape != (len(self.joint_names),):
+            raise InvalidReference(f"{name} must have shape ({len(self.joint_names)},), "
+                                   f"got {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise InvalidReference(f"{name} has non-finite values at joints "
+                                   f"{[self.joint_names[i] for i in np.flatnonzero(~np.isfinite(a))]}")
+        return a
+
+    def _apply_references(self):
+        p.setJointMotorControlArray(
+            self._robot, self._joint_ids, p.POSITION_CONTROL,
+            targetPositions=self._q_ref.tolist(), targetVelocities=self._dq_ref.tolist(),
+            positionGains=[self.config.servo.position_gain] * len(self._joint_ids),
+            velocityGains=[self.config.servo.velocity_gain] * len(self._joint_ids),
+            forces=self._effort.tolist(), physicsClientId=self._client)
+
+    # ------------------------------------------------------------------ interface
+    @property
+    def time(self):
+        return self._ticks * self.timestep
+
+    @property
+    def ticks(self):
+        """Number of ticks since reset."""
+        return self._ticks
+
+    @property
+    def standing_height(self):
+        """Height [m] of base_link right after reset (the fall check's reference)."""
+        return self._standing_height
+
+    @property
+    def client_id(self):
+        """PyBullet physics client id (for rendering)."""
+        return self._client
+
+    @property
+    def robot_id(self):
+        """PyBullet body id of the robot."""
+        return self._robot
+
+    def base_pose(self):
+        """(position (3,) [m], orientation (4,) xyzw) of base_link in odom, without the rest of
+        an observation."""
+        self._check_open()
+        pos, orn, _ = self._base_link_pose()
+        return pos, orn
+
+    def set_servo_gains(self, gains):
+        """Replace the ServoGains (takes effect at once)."""
+        self._check_open()
+        self.config = dataclasses.replace(self.config, servo=gains)
+        _, _, _, effort = hd.joint_limit_arrays(self.joint_names)
+        self._effort = effort * gains.effort_scale
+        self._apply_references()
+
+    def set_fall_thresholds(self, thresholds):
+        """Replace the FallThresholds used by observe()."""
+        self.config = dataclasses.replace(self.config, fall=thresholds)
+
+    def reset(self, joint_positions=None, base_position=None, base_orientation=None):
+        self._check_open()
+        c, r = self._client, self._robot
+        self.clear_payload()
+        q = hd.reset_pose_array(self.joint_names) if joint_positions is None else \
+            self._validate_joint_array("joint_positions", joint_positions)
+        clipped = np.clip(q, self._lower, self._upper)
+        bad = tuple(self.joint_names[i] for i in np.flatnonzero(clipped != q))
+        if bad and bad != self._warned_clamp:
+            # h7_description's reset pose has the finger3 joints at 0, outside their range.
+            _log.warning("reset pose outside the joint limits at %s: clamped", list(bad))
+            self._warned_clamp = bad
+        q = clipped
+        orn = (0.0, 0.0, 0.0, 1.0) if base_orientation is None else tuple(
+            np.asarray(base_orientation, dtype=float) / np.linalg.norm(base_orientation))
+        for i, qi in zip(self._joint_ids, q):
+            p.resetJointState(r, i, float(qi), 0.0, physicsClientId=c)
+        pos = np.zeros(2) if base_position is None else np.asarray(base_position, dtype=float)
+        if pos.shape not in ((2,), (3,)) or not np.all(np.isfinite(pos)):
+            raise InvalidReference(f"base_position must be 2 or 3 finite values, got {pos!r}")
+        grounded = pos.shape == (2,)
+        if grounded:
+            pos = np.array([pos[0], pos[1], _LOAD_HEIGHT])
+        self._place_base(pos, orn)
+        if grounded:
+            # Lower the robot until the lower sole frame lies exactly on the ground plane.
+            soles = p.getLinkStates(r, self._sole_ids, computeForwardKinematics=1,
+                                    physicsClientId=c)
+            lowest = min(s[4][2] for s in soles)
+            pos[2] += self.config.contact.ground_height - lowest
+            self._place_base(pos, orn)
+        p.resetBaseVelocity(r, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=c)
+        self._q_ref = q.copy()
+        self._dq_ref = np.zeros_like(q)
+        self._apply_references()
+        self._ticks = 0
+        self._standing_height = float(pos[2])
+        self._v_prev = self._imu_velocity()
+        self._v_prev_valid = False
+        return self.observe()
+
+    def _place_base(self, link_pos, link_orn):
+        """Put the base_link frame at (link_pos, link_orn) (PyBullet wants the COM pose)."""
+        com_pos, com_orn = p.multiplyTransforms(tuple(link_pos), tuple(link_orn),
+                                                *self._base_inertial)
+        p.resetBasePositionAndOrientation(self._robot, com_pos, com_orn,
+                                          physicsClientId=self._client)
+
+    def set_joint_references(self, positions, velocities=None):
+        self._check_open()
+        q = self._validate_joint_array("positions", positions)
+        dq = np.zeros_like(q) if velocities is None else \
+            self._validate_joint_array("velocities", velocities)
+        self._q_ref = np.clip(q, self._lower, self._upper)
+        self._dq_ref = np.clip(dq, -self._vmax, self._vmax)
+        self._apply_references()
+
+    @property
+    def joint_references(self):
+        """Current (positions [rad], velocities [rad/s]) references after clamping."""
+        return self._q_ref.copy(), self._dq_ref.copy()
+
+    def step(self, n=1):
+        self._check_open()
+        n = int(n)
+        if n < 1:
+            return
+        c = self._client
+        for _ in range(n - 1):
+            p.stepSimulation(physicsClientId=c)
+        # The IMU's acceleration is the finite difference over the last tick.
+        self._v_prev = self._imu_velocity()
+        self._v_prev_valid = True
+        p.stepSimulation(physicsClientId=c)
+        self._ticks += n
+
+    def _contact_wrenches(self, sole_pos, sole_rot):
+        """Ground reaction per foot about its sole origin in its sole frame, and the links in
+        ground contact."""
+        cps = p.getContactPoints(bodyA=self._robot, bodyB=self._plane,
+                                 physicsClientId=self._client)
+        if not cps:
+            return np.zeros((2, 3)), np.zeros((2, 3)), ()
+        link = np.array([cp[3] for cp in cps])
+        point = np.array([cp[6] for cp in cps])
+        fn = np.array([cp[9] for cp in cps])
+        normal = np.array([cp[7] for cp in cps])
+        f = (fn[:, None] * normal
+             + np.array([cp[10] for cp in cps])[:, None] * np.array([cp[11] for cp in cps])
+             + np.array([cp[12] for cp in cps])[:, None] * np.array([cp[13] for cp in cps]))
+        ground = {self._link_name[int(li)] for li in link[fn > 0.0]}
+        side = np.array([self._foot_side.get(int(li), -1) for li in link])
+        # Torque of every contact force about its foot's sole origin, summed per foot.
+        on_foot = side >= 0
+        lever = point[on_foot] - sole_pos[side[on_foot]]
+        t = cross(lever, f[on_foot])
+        one_hot = (side[on_foot][None, :] == np.arange(2)[:, None]).astype(float)
+        f_w = one_hot @ f[on_foot]
+        t_w = one_hot @ t
+        # Into each sole frame: R^T v for each foot.
+        forces = np.einsum("kji,kj->ki", sole_rot, f_w)
+        torques = np.einsum("kji,kj->ki", sole_rot, t_w)
+        return forces, torques, tuple(sorted(ground))
+
+    def _self_contacts(self):
+        cps = p.getContactPoints(bodyA=self._robot, bodyB=self._robot,
+                                 physicsClientId=self._client)
+        legs, other = set(), set()
+        for cp in cps:
+            if cp[8] > 0.0:  # a manifold point not (yet) touching
+                continue
+            a, b = int(cp[3]), int(cp[4])
+            pair = tuple(sorted((self._link_name[a], self._link_name[b])))
+            sa, sb = self._leg_side.get(a), self._leg_side.get(b)
+            if sa is not None and sb is not None and sa != sb:
+                legs.add(pair)
+            else:
+                other.add(pair)
+        return tuple(sorted(legs)), tuple(sorted(other))
+
+    def observe(self):
+        self._check_open()
+        c, r = self._client, self._robot
+        js = p.getJointStates(r, self._joint_ids, physicsClientId=c)
+        q = np.array([s[0] for s in js])
+        dq = np.array([s[1] for s in js])
+        tau = np.array([s[3] for s in js])
+        base_pos, base_orn, com = self._base_link_pose()
+        v_com, omega = p.getBaseVelocity(r, physicsClientId=c)
+        omega = np.array(omega)
+        base_vel = self._point_velocity(base_pos, com, v_com, omega)
+        links = p.getLinkStates(r, self._sole_ids + [self._imu_id], computeForwardKinematics=1,
+                                physicsClientId=c)
+        sole_pos = np.array([links[k][4] for k in range(2)])
+        sole_orn = np.array([links[k][5] for k in range(2)])
+        sole_rot = np.array([np.reshape(p.getMatrixFromQuaternion(o), (3, 3)) for o in sole_orn])
+        imu_pos, imu_orn = np.array(links[2][4]), np.array(links[2][5])
+        imu_rot = np.reshape(p.getMatrixFromQuaternion(imu_orn), (3, 3))
+        v_imu = self._point_velocity(imu_pos, com, v_com, omega)
+        acc = (v_imu - self._v_prev) / self.timestep if self._v_prev_valid else np.zeros(3)
+        specific_force = acc + np.array([0.0, 0.0, self.config.gravity])
+        forces, torques, ground = self._contact_wrenches(sole_pos, sole_rot)
+        cp = self.config.contact
+        zmp, valid = measured_zmp(sole_pos, sole_orn, forces, torques,
+                                  ground_height=cp.ground_height,
+                                  min_normal_force=cp.min_normal_force)
+        legs, other = self._self_contacts()
+        fall = check_fall(base_pos[2], self._standing_height, base_orn, ground, legs,
+                          self.config.fall)
+        return Observation(
+            time=self.time, joint_positions=q, joint_velocities=dq, joint_efforts=tau,
+            base_position=base_pos, base_orientation=base_orn,
+            base_linear_velocity=base_vel, base_angular_velocity=omega,
+            imu_orientation=imu_orn, imu_angular_velocity=imu_rot.T @ omega,
+            imu_linear_acceleration=imu_rot.T @ specific_force,
+            sole_positions=sole_pos, sole_orientations=sole_orn,
+            sole_forces=forces, sole_torques=torques,
+            foot_contact=forces[:, 2] > cp.min_normal_force,
+            zmp=zmp, zmp_valid=bool(valid), ground_links=ground,
+            leg_self_collisions=legs, self_collisions=other, fall=fall)
+
+    # ------------------------------------------------------------------ payload
+    def link_names(self):
+        """Names of every link of the robot (base_link first)."""
+        return tuple(sorted(self._link_index, key=self._link_index.get))
+
+    def attach_payload(self, mass, link, position):
+        self._check_open()
+        try:
+            mass = float(mass)
+        except (TypeError, ValueError):
+            raise InvalidPayload(f"payload mass must be a number, got {mass!r}") from None
+        pos = np.asarray(position, dtype=float)
+        lim = self.config.payload
+        if not math.isfinite(mass) or mass < 0.0 or mass > lim.max_mass:
+            raise InvalidPayload(f"payload mass must be in [0, {lim.max_mass}] kg, got {mass!r}")
+        if pos.shape != (3,) or not np.all(np.isfinite(pos)) or \
+                np.linalg.norm(pos) > lim.max_offset:
+            raise InvalidPayload(f"payload position must be 3 finite values within "
+                                 f"{lim.max_offset} m of the link origin, got {position!r}")
+        if link not in self._link_index:
+            raise UnknownLink(f"payload link {link!r} is not a link of the H7")
+        self.clear_payload()
+        if mass == 0.0:
+            return
+        c, r = self._client, self._robot
+        li = self._link_index[link]
+        # World pose of the attach point, for placing the sphere without a jump.
+        if li == -1:
+            lpos, lorn, _ = self._base_link_pose()
+            inertial = self._base_inertial
+        else:
+            st = p.getLinkState(r, li, computeForwardKinematics=1, physicsClientId=c)
+            lpos, lorn = st[4], st[5]
+            dyn = p.getDynamicsInfo(r, li, physicsClientId=c)
+            inertial = (tuple(dyn[3]), tuple(dyn[4]))
+        wpos, _ = p.multiplyTransforms(tuple(lpos), tuple(lorn), tuple(pos), (0, 0, 0, 1))
+        shape = p.createCollisionShape(p.GEOM_SPHERE, radius=PAYLOAD_RADIUS, physicsClientId=c)
+        visual = p.createVisualShape(p.GEOM_SPHERE, radius=PAYLOAD_RADIUS * 2,
+                                     rgbaColor=(0.9, 0.3, 0.1, 1.0), physicsClientId=c)
+        body = p.createMultiBody(mass, shape, visual, basePosition=wpos, baseOrientation=lorn,
+                                 physicsClientId=c)
+        # The payload must not collide with anything (it is carried, not a hand-held obstacle).
+        p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=c)
+        # Constraint frames are relative to the link's centre of mass frame in PyBullet.
+        inv_pos, inv_orn = p.invertTransform(*inertial)
+        parent_pos, parent_orn = p.multiplyTransforms(inv_pos, inv_orn, tuple(pos), (0, 0, 0, 1))
+        cid = p.createConstraint(r, li, body, -1, p.JOINT_FIXED, (0, 0, 0), parent_pos,
+                                 (0, 0, 0), parentFrameOrientation=parent_orn,
+                                 childFrameOrientation=(0, 0, 0, 1), physicsClientId=c)
+        p.changeConstraint(cid, maxForce=PAYLOAD_CONSTRAINT_FORCE, physicsClientId=c)
+        self._payload = (body, cid, mass, link, tuple(pos))
+        _log.info("payload %.3f kg attached to %s at %s", mass, link, tuple(pos))
+
+    @property
+    def payload(self):
+        """(mass [kg], link, position in link [m]) of the carried payload, or None."""
+        return None if self._payload is None else self._payload[2:]
+
+    def clear_payload(self):
+        self._check_open()
+        if self._payload is None:
+            return
+        body, cid = self._payload[:2]
+        p.removeConstraint(cid, physicsClientId=self._client)
+        p.removeBody(body, physicsClientId=self._client)
+        self._payload = None
+
+    def close(self):
+        if not self._closed:
+            self._closed = True
+            try:
+                p.disconnect(physicsClientId=self._client)
+            except p.error:  # already gone (GUI window closed by the user)
+                pass

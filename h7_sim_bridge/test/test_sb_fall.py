@@ -1,0 +1,57 @@
+"""Fall criteria."""
+
+import math
+
+import numpy as np
+import pytest
+
+from h7_sim_bridge import FallThresholds, InvalidConfig, check_fall, tilt_of
+
+UP = (0, 0, 0, 1.0)
+
+
+def _tilted(deg):
+    a = math.radians(deg) / 2
+    return (math.sin(a), 0.0, 0.0, math.cos(a))
+
+
+def test_standing_is_not_a_fall():
+    s = check_fall(0.54, 0.543, UP, ("l_foot_link", "r_toe_link"))
+    assert not s.fallen and s.reasons == ()
+    assert s.root_drop == pytest.approx(0.003)
+
+
+def test_root_drop_threshold():
+    assert not check_fall(0.543 - 0.149, 0.543, UP).fallen
+    s = check_fall(0.543 - 0.151, 0.543, UP)
+    assert s.fallen and "below standing height" in s.reasons[0]
+
+
+def test_tilt_threshold():
+    assert tilt_of(_tilted(19.0)) == pytest.approx(math.radians(19.0))
+    assert not check_fall(0.543, 0.543, _tilted(19.5)).fallen
+    assert check_fall(0.543, 0.543, _tilted(20.5)).fallen
+
+
+def test_tilt_vectorised():
+    q = np.array([_tilted(d) for d in (0, 10, 30)])
+    np.testing.assert_allclose(np.degrees(tilt_of(q)), [0, 10, 30], atol=1e-9)
+
+
+def test_other_link_on_ground_is_a_fall():
+    s = check_fall(0.543, 0.543, UP, ("l_foot_link", "l_hand_link"))
+    assert s.fallen and "l_hand_link" in s.reasons[0]
+
+
+def test_leg_self_collision_optional():
+    pairs = (("l_shank_link", "r_shank_link"),)
+    assert not check_fall(0.543, 0.543, UP, (), pairs).fallen
+    th = FallThresholds(leg_self_collision_is_fall=True)
+    assert check_fall(0.543, 0.543, UP, (), pairs, th).fallen
+
+
+def test_bad_thresholds_raise():
+    with pytest.raises(InvalidConfig, match="-1"):
+        FallThresholds(max_root_drop=-1.0)
+    with pytest.raises(InvalidConfig, match="nan"):
+        FallThresholds(max_tilt=float("nan"))
