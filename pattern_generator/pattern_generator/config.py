@@ -38,7 +38,7 @@ class GeneratorConfig:
     #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
     stopping_zmp_transfer: float = 0.4
     #: Double support before the first step when starting from standing [s].
-    start_double_support: float = 0.6
+    start_double_support: float = 0.8
     #: Time over which torso height/posture and arm joints blend from the connection state into
     #: the new plan [s].
     transition_duration: float = 0.4

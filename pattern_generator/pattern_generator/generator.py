@@ -129,8 +129,11 @@ class PatternGenerator:
 
         root_pos = np.column_stack([root_xy, root_z])
         traj = Trajectory(
-            t=connection.time + t, dt=dt, q=q, qd=first_derivative(q, dt),
-            root_pos=root_pos, root_vel=first_derivative(root_pos, dt), root_rpy=rpy,
+            t=connection.time + t, dt=dt, q=q, qd=_velocity(q, connection.q, connection.qd,
+                                                            connection.qdd, dt),
+            root_pos=root_pos, root_vel=_velocity(root_pos, connection.root_pos,
+                                                  connection.root_vel, connection.root_acc, dt),
+            root_rpy=rpy,
             root_rot=root_rot, soles=soles, zmp_desired=zmp_des, zmp=zmp, support=support,
             ik_ok=ik_ok,
             next_connection_time=(None if tl.next_connection is None
@@ -249,6 +252,16 @@ class PatternGenerator:
         z = transition(t, conn.root_pos[2:3], conn.root_vel[2:3], conn.root_acc[2:3],
                        smooth[:, None], cfg.transition_duration)
         return z[:, 0]
+
+
+def _velocity(x, x0, v0, a0, dt):
+    """Central-difference velocity (N, D) of samples x, through the connection: the sample
+    before the start is the executing trajectory's, x0 - v0 dt + a0 dt^2 / 2 (exactly the
+    sample its central differences v0, a0 came from)."""
+    v = first_derivative(x, dt)
+    before = np.asarray(x0) - np.asarray(v0) * dt + 0.5 * np.asarray(a0) * dt * dt
+    v[0] = (x[1] - before) / (2 * dt)
+    return v
 
 
 def standing_state(time=0.0, q=None, root_pos=None, root_rpy=(0.0, 0.0, 0.0), feet=None):
