@@ -1,6 +1,7 @@
 """Whether a generated trajectory may take over at its start time t2 (interfaces.md contract).
 
-Accepted only if its start equals a requested t2 that is still open, it arrived before t2
+Accepted only if its start equals a requested t2, it arrived before t2, the request is still
+open (not answered, cancelled or expired), it arrived before t2
 (sim time), the feedback watchdog is clear, it continues the trajectory executing at t2
 (``connected_to``) and its references at t2 match the executing ones within the jump limits.
 The measured jumps are reported whatever the verdict.
@@ -73,7 +74,7 @@ def judge(trajectory, arrival_time, request, executing_id, jump, params, feedbac
 
     request: the GenerationRequest matching its start time (or None); executing_id: id of the
     trajectory in force at its start ("" when standing); jump: measured at its start;
-    params: AcceptanceParams. Checks in this order: not_requested, stale, late, safe_stop,
+    params: AcceptanceParams. Checks in this order: not_requested, late, stale, safe_stop,
     wrong_connection, discontinuous.
     """
     t2 = trajectory.start_time
@@ -83,11 +84,11 @@ def judge(trajectory, arrival_time, request, executing_id, jump, params, feedbac
 
     if request is None:
         return verdict(Reason.NOT_REQUESTED, f"no request for t2 = {t2:.6f} s")
-    if request.state is not RequestState.OPEN:
-        return verdict(Reason.STALE, f"request for t2 = {t2:.6f} s is {request.state.value}")
     if not arrival_time < t2:
         return verdict(Reason.LATE, f"arrived at {arrival_time:.6f} s, "
                                     f"{arrival_time - t2:.6f} s after t2")
+    if request.state is not RequestState.OPEN:
+        return verdict(Reason.STALE, f"request for t2 = {t2:.6f} s is {request.state.value}")
     if not feedback_ok:
         return verdict(Reason.SAFE_STOP, "feedback watchdog tripped")
     if trajectory.connected_to != executing_id:

@@ -17,7 +17,7 @@ from h7_description import JOINT_NAMES, reset_pose_array
 
 from .acceptance import Decision, Jump, Reason, judge, measure_jump
 from .balancer import Balancer
-from .errors import MalformedTrajectory
+from .errors import InvalidParameter, MalformedTrajectory
 from .params import ManagerParams
 from .sampling import interp_zmp, sample_trajectory
 from .schedule import Phase, RequestScheduler, RequestState, walking_phase
@@ -120,6 +120,18 @@ class TrajectoryManager:
         if level != "OK" or kind in ("accepted", "phase", "watchdog"):
             _log.info("%s: %s", kind, message)
 
+    def set_params(self, params):
+        """Swap in new ManagerParams at run time (the servo tick cannot change)."""
+        params = params.validate()
+        for old, new in ((self.params.schedule.tick, params.schedule.tick),
+                         (self.params.stream.tick, params.stream.tick)):
+            if abs(old - new) > 1e-12:
+                raise InvalidParameter("tick", new, f"unchanged at run time ({old} s)")
+        self.params = params
+        self.scheduler.params = params.schedule
+        self.scheduler.time_tolerance = params.acceptance.time_tolerance
+        self.watchdog.params = params.watchdog
+
     # ---------------------------------------------------------------- inputs
     def feedback(self, now, now_wall):
         """A /joint_states arrived at sim time ``now`` / wall time ``now_wall`` [s]."""
@@ -180,11 +192,26 @@ class TrajectoryManager:
 
     def offer_malformed(self, error, start_time, arrival_time, trajectory_id=""):
         """Report an answer that could not be parsed (``error``: MalformedTrajectory)."""
+        return self.reject(Reason.MALFORMED, start_time, arrival_time, trajectory_id, str(error))
+
+    def reject(self, reason, start_time, arrival_time, trajectory_id="", detail=""):
+        """Drop an answer for ``reason`` (a Reason) without looking at it further; an open
+        request with that start time counts as answered."""
+        start_time = float(start_time)
         req = self.scheduler.find(start_time) if np.isfinite(start_time) else None
         if req is not None and req.state is RequestState.OPEN:
             req.state = RequestState.REJECTED
-        return self._record(Decision(Reason.MALFORMED, trajectory_id, float(start_time),
-                                     float(arrival_time), Jump(), str(error)))
+        return self._record(Decision(Reason(reason), trajectory_id, start_time,
+                                     float(arrival_time), Jump(), detail))
+
+    def is_requested(self, start_time):
+        """True if a generation request was issued for ``start_time`` [s] (any state)."""
+        return self.scheduler.find(float(start_time)) is not None
+
+    def request_state(self, start_time):
+        """RequestState of the request for ``start_time`` [s], or None if never requested."""
+        req = self.scheduler.find(float(start_time))
+        return None if req is None else req.state
 
     def offer(self, trajectory, arrival_time):
         """A complete, well-formed trajectory (its info OK) arrived at sim ``arrival_time``.

@@ -130,3 +130,79 @@ class ManagerParams:
         for f in fields(self):
             getattr(self, f.name).validate()
         return self
+
+
+@dataclass(frozen=True)
+class PublishParams:
+    """What the node publishes how often, and its input limits (ROS-free, used by node.py).
+
+    executed_period [s, sim time]: /walking/executed period (<= 100 Hz).
+    zmp_period [s, sim time]: /zmp/desired period.
+    phase_period [s, wall time]: /walking/phase republish period (also sent on every change).
+    stats_period [s, wall time]: tick statistics on /diagnostics.
+    wall_timer_period [s, wall time]: backup timer driving the update when /clock is silent.
+    pairing_grace [s, sim time]: how long after its start time half an answer (trajectory
+        without info or info without trajectory) waits for the other half.
+    max_trajectory_points [-]: larger JointTrajectory messages are malformed.
+    log_throttle_period [s, wall time]: bad-input warnings at most this often.
+    stall_resend_period [s, wall time]: while simulated time stands still this long, the
+        buffered references are sent again from now (a simulator that joined late or lost a
+        chunk would otherwise wait forever in lockstep mode).
+    """
+
+    executed_period: float = 0.01
+    zmp_period: float = 0.01
+    phase_period: float = 1.0
+    stats_period: float = 1.0
+    wall_timer_period: float = 0.005
+    pairing_grace: float = 0.5
+    max_trajectory_points: int = 4000
+    log_throttle_period: float = 1.0
+    stall_resend_period: float = 0.2
+
+    def validate(self):
+        _require_positive(self, "executed_period", "zmp_period", "phase_period", "stats_period",
+                          "wall_timer_period", "pairing_grace", "max_trajectory_points",
+                          "log_throttle_period", "stall_resend_period")
+        return self
+
+
+_GROUPS = (("schedule", ScheduleParams), ("acceptance", AcceptanceParams),
+           ("watchdog", WatchdogParams), ("stream", StreamParams))
+
+
+def flat_defaults():
+    """Every parameter name -> default, as the node declares them (``tick`` is shared by
+    the schedule and the stream)."""
+    out = {}
+    for _, cls in _GROUPS + (("publish", PublishParams),):
+        for f in fields(cls):
+            out[f.name] = f.default
+    return out
+
+
+def from_flat(values):
+    """Build (ManagerParams, PublishParams) from a flat name -> value mapping (missing names
+    take their defaults); raises InvalidParameter."""
+    merged = dict(flat_defaults())
+    merged.update(values)
+
+    def build(cls):
+        kw = {}
+        for f in fields(cls):
+            v = merged[f.name]
+            if isinstance(f.default, bool):
+                if not isinstance(v, bool):
+                    raise InvalidParameter(f.name, v, "a bool")
+            elif isinstance(f.default, int):
+                if isinstance(v, bool) or not isinstance(v, int):
+                    raise InvalidParameter(f.name, v, "an integer")
+            elif isinstance(f.default, float):
+                if isinstance(v, bool) or not isinstance(v, (int, float)):
+                    raise InvalidParameter(f.name, v, "a number")
+                v = float(v)
+            kw[f.name] = v
+        return cls(**kw).validate()
+
+    groups = {name: build(cls) for name, cls in _GROUPS}
+    return ManagerParams(**groups).validate(), build(PublishParams)

@@ -1,0 +1,65 @@
+# Parameters of the trajectory manager (trajectory_manager.node, node name trajectory_manager).
+# Run: python -m trajectory_manager.node --ros-args --params-file config/trajectory_manager.yaml
+# Every value below is the default declared in code (trajectory_manager/params.py); SI units.
+trajectory_manager:
+  ros__parameters:
+    # All times are simulated time from /clock (the sim bridge publishes it).
+    use_sim_time: true
+
+    # --- schedule (paper section 4.3: generation starts 250 ms before the execution) ---
+    # t2 - t1 [s]: how long before a connection time t2 the request goes out.
+    generation_budget: 0.25
+    # [s] request period while standing still (t2 = now + generation_budget).
+    standing_request_period: 0.25
+    # [s] servo period: one /joint_commands point per tick; standing t2 are whole ticks.
+    # Cannot change at run time.
+    tick: 0.001
+
+    # --- acceptance of a generated trajectory (docs/interfaces.md behaviour contract) ---
+    # [s] a start time this close to a requested t2 matches it.
+    time_tolerance: 1.0e-6
+    # [rad] largest |old(t2) - new(t2)| over all joints at a splice.
+    max_position_jump: 1.0e-3
+    # [rad/s] the same for joint velocities.
+    max_velocity_jump: 0.05
+    # [rad] positions may exceed the h7_description joint range by this much (else malformed).
+    position_limit_margin: 0.02
+    # [-] |velocity| may reach this multiple of the h7_description velocity limit.
+    velocity_limit_factor: 1.5
+
+    # --- feedback watchdog (/joint_states) ---
+    # [s, sim time] largest feedback age.
+    feedback_timeout: 0.1
+    # [s, wall time] largest feedback age in wall time: in lockstep the sim clock stops with a
+    # stopped simulator, so only the wall-time age shows it.
+    feedback_timeout_wall: 0.5
+    # No generation request before the first /joint_states.
+    require_feedback: true
+
+    # --- /joint_commands streaming ---
+    # [s] references are kept at least this far ahead of sim time (a manager stall shorter
+    # than this cannot starve the simulator).
+    lookahead: 0.05
+    # [s] length of one /joint_commands message (20 points at 1 kHz).
+    chunk_duration: 0.02
+
+    # --- publishing and input limits ---
+    # [s, sim time] /walking/executed period (<= 100 Hz).
+    executed_period: 0.01
+    # [s, sim time] /zmp/desired period.
+    zmp_period: 0.01
+    # [s, wall time] /walking/phase republish period (also published on every change).
+    phase_period: 1.0
+    # [s, wall time] tick statistics on /diagnostics.
+    stats_period: 1.0
+    # [s, wall time] backup timer that drives the update when /clock is silent.
+    wall_timer_period: 0.005
+    # [s, sim time] half an answer (trajectory or info) waits this long after its start time.
+    pairing_grace: 0.5
+    # [-] larger JointTrajectory messages are malformed (20 s at 5 ms).
+    max_trajectory_points: 4000
+    # [s, wall time] bad-input warnings at most this often.
+    log_throttle_period: 1.0
+    # [s, wall time] while sim time stands still this long, resend the buffered references
+    # from now (a simulator that started late or lost a chunk would wait forever in lockstep).
+    stall_resend_period: 0.2

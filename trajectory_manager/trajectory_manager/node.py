@@ -1,0 +1,429 @@
+"""rclpy node ``trajectory_manager``: messages and parameters in, the core manager does the rest.
+
+Subscribes /clock (drives the update), /walking/joint_trajectory + /walking/trajectory_info
+(paired by start time), /walking/desired_zmp, /joint_states (watchdog). Publishes
+/walking/generation_request, /joint_commands (1 kHz references in chunks ahead of sim time),
+/walking/executed, /walking/phase, /zmp/desired, /diagnostics. See docs/interfaces.md and
+README.md of this package. Run: ``ros2 run trajectory_manager trajectory_manager_node`` or
+``python -m trajectory_manager.node --ros-args --params-file config/trajectory_manager.yaml``.
+"""
+
+import array
+import math
+import time
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped
+from h7_description import JOINT_NAMES
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Header, String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from .acceptance import Reason
+from .errors import InvalidParameter, MalformedTrajectory, TrajectoryManagerError
+from .info import parse_info
+from .manager import TrajectoryManager
+from .params import flat_defaults, from_flat
+from .store import make_trajectory
+from .streaming import ChunkStreamer, TickStats
+
+NODE_NAME = "trajectory_manager"
+LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
+               "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
+#: A jump of simulated time backwards by more than this means the simulation restarted [s].
+TIME_RESET_THRESHOLD = 1.0
+#: Pairing key resolution: start times equal to the microsecond belong together [s].
+KEY_RESOLUTION = 1e-6
+
+
+def to_sec(stamp):
+    """builtin_interfaces Time or Duration -> float seconds."""
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def to_stamp(t):
+    """Float seconds -> builtin_interfaces Time (rounded to the nanosecond)."""
+    sec, nsec = divmod(int(round(t * 1e9)), 1_000_000_000)
+    return Time(sec=sec, nanosec=nsec)
+
+
+def _key(t):
+    return int(round(t / KEY_RESOLUTION))
+
+
+def _darray(row):
+    """float64 numpy row -> array('d') (the fast path of rclpy's sequence<double> setter)."""
+    out = array.array("d")
+    out.frombytes(np.ascontiguousarray(row, dtype=np.float64).tobytes())
+    return out
+
+
+def trajectory_arrays(msg, max_points):
+    """JointTrajectory -> (start [s], names, time_from_start (N,), positions, velocities).
+
+    Raises MalformedTrajectory on ragged or oversized point lists.
+    """
+    points = msg.points
+    n = len(points)
+    if n > max_points:
+        raise MalformedTrajectory("samples", n, f"more than max_trajectory_points={max_points}")
+    width = len(msg.joint_names)
+    for label in ("positions", "velocities"):
+        lengths = {len(getattr(p, label)) for p in points}
+        if lengths and lengths != {width}:
+            raise MalformedTrajectory("shape", sorted(lengths)[0],
+                                      f"{label} per point, expected {width}")
+    tfs = np.array([to_sec(p.time_from_start) for p in points], dtype=float)
+    pos = np.array([p.positions for p in points], dtype=float).reshape(n, width)
+    vel = np.array([p.velocities for p in points], dtype=float).reshape(n, width)
+    return to_sec(msg.header.stamp), list(msg.joint_names), tfs, pos, vel
+
+
+class TrajectoryManagerNode(Node):
+    """The trajectory manager node; all state lives in the core TrajectoryManager."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        for name, default in flat_defaults().items():
+            self.declare_parameter(name, default)
+        self.manager_params, self.pub_params = from_flat(self._param_values())
+        self.manager = TrajectoryManager(self.manager_params)
+        self.streamer = ChunkStreamer(self.manager_params.stream)
+        self.stats = TickStats()
+        self._sim_now = None
+        self._last_executed = -math.inf
+        self._last_zmp = -math.inf
+        self._last_phase_pub = -math.inf
+        self._last_stats = time.monotonic()
+        self._pending_traj = {}   # key -> (start, trajectory arrays or error, arrival)
+        self._pending_info = {}   # key -> (TrajectoryInfo, arrival)
+        self._pending_zmp = {}    # key -> (start, times, xy)
+        self._dropped = {}        # key -> sim time: answers reported already, ignore the rest
+        self._dropped_inputs = 0
+        self._stall_time, self._stall_wall = None, time.monotonic()
+        self.resends = 0          # buffered references sent again because sim time stood still
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        clock_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.pub_request = self.create_publisher(Header, "/walking/generation_request", reliable)
+        self.pub_commands = self.create_publisher(
+            JointTrajectory, "/joint_commands",
+            QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
+        self.pub_executed = self.create_publisher(JointState, "/walking/executed", 10)
+        self.pub_phase = self.create_publisher(String, "/walking/phase", reliable)
+        self.pub_zmp = self.create_publisher(PointStamped, "/zmp/desired", 10)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
+        g = self._guard
+        self.create_subscription(ClockMsg, "/clock", g(self._on_clock), clock_qos)
+        self.create_subscription(JointTrajectory, "/walking/joint_trajectory",
+                                 g(self._on_trajectory), reliable)
+        self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", g(self._on_info),
+                                 reliable)
+        self.create_subscription(Path, "/walking/desired_zmp", g(self._on_zmp), reliable)
+        self.create_subscription(JointState, "/joint_states", g(self._on_joint_states),
+                                 qos_profile_sensor_data)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.timer = self.create_timer(self.pub_params.wall_timer_period, g(self._on_timer),
+                                       clock=self._steady)
+        self.get_logger().info(
+            f"trajectory manager up: budget {self.manager_params.schedule.generation_budget} s, "
+            f"lookahead {self.manager_params.stream.lookahead} s, "
+            f"chunk {self.manager_params.stream.chunk_duration} s")
+
+    # ------------------------------------------------------------ parameters
+    def _param_values(self, changes=()):
+        values = {name: self.get_parameter(name).value for name in flat_defaults()}
+        for p in changes:
+            if p.name in values:
+                values[p.name] = p.value
+        return values
+
+    def _on_set_parameters(self, changes):
+        try:
+            manager_params, pub_params = from_flat(self._param_values(changes))
+            self.manager.set_params(manager_params)
+        except InvalidParameter as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.manager_params, self.pub_params = manager_params, pub_params
+        self.streamer.params = manager_params.stream
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------ helpers
+    def _guard(self, callback):
+        """Wrap a callback so that no input, however bad, can raise out of spin()."""
+        def guarded(*args):
+            try:
+                callback(*args)
+            except Exception as exc:  # noqa: BLE001 - logged, input dropped, node keeps going
+                self._warn(f"{callback.__name__} failed: {exc!r}")
+        return guarded
+
+    def _warn(self, text):
+        self._dropped_inputs += 1
+        self.get_logger().warning(text, throttle_duration_sec=self.pub_params.log_throttle_period)
+
+    def _now(self):
+        """Current simulated time [s] (the last /clock, or the node clock before one)."""
+        if self._sim_now is None:
+            return self.get_clock().now().nanoseconds * 1e-9
+        return self._sim_now
+
+    # ------------------------------------------------------------ inputs
+    def _on_clock(self, msg):
+        t = to_sec(msg.clock)
+        if self._sim_now is not None and t < self._sim_now - TIME_RESET_THRESHOLD:
+            self.get_logger().warning(f"sim time went back {self._sim_now:.3f} -> {t:.3f} s:"
+                                      " restarting the manager")
+            self.manager = TrajectoryManager(self.manager_params)
+            self.streamer = ChunkStreamer(self.manager_params.stream)
+            self._pending_traj.clear()
+            self._pending_info.clear()
+            self._pending_zmp.clear()
+            self._dropped.clear()
+            self._last_executed = self._last_zmp = -math.inf
+        self._sim_now = t
+        self._update()
+
+    def _on_timer(self):
+        wall = time.monotonic()
+        now = self._now()
+        if now != self._stall_time:
+            self._stall_time, self._stall_wall = now, wall
+        elif wall - self._stall_wall >= self.pub_params.stall_resend_period:
+            self._stall_wall = wall
+            self.streamer.rewind(now, now)
+            self.resends += 1
+        self._update()
+        if wall - self._last_phase_pub >= self.pub_params.phase_period:
+            self._publish_phase()
+        if wall - self._last_stats >= self.pub_params.stats_period:
+            self._publish_stats()
+
+    def _on_joint_states(self, msg):
+        self.manager.feedback(self._now(), time.monotonic())
+
+    def _on_info(self, msg):
+        now = self._now()
+        values = {str(kv.key): str(kv.value) for kv in msg.values}
+        try:
+            info = parse_info(msg.level, values)
+        except (MalformedTrajectory, ValueError, TypeError) as exc:
+            self._warn(f"dropping trajectory info: {exc}")
+            start = _float_or_nan(values.get("start_time"))
+            if math.isfinite(start) and self.manager.is_requested(start):
+                self.manager.offer_malformed(exc, start, now, values.get("trajectory_id", ""))
+                self._dropped[_key(start)] = now
+            return
+        key = _key(info.start_time)
+        if key in self._dropped:
+            return
+        if not info.ok:  # WARN: nothing to do; ERROR: refused. No trajectory follows.
+            self.manager.offer_answer(info, now)
+            self._pending_traj.pop(key, None)
+            self._dropped[key] = now
+            return
+        if not self.manager.is_requested(info.start_time):
+            self._reject_unrequested(info.start_time, now, info.trajectory_id)
+            return
+        self._pending_info[key] = (info, now)
+        self._pair(key)
+
+    def _on_trajectory(self, msg):
+        now = self._now()
+        start = to_sec(msg.header.stamp)
+        key = _key(start)
+        if key in self._dropped:
+            self._warn(f"discarding trajectory for {start:.6f} s: its answer was dropped")
+            return
+        try:
+            data = trajectory_arrays(msg, self.pub_params.max_trajectory_points)
+        except (MalformedTrajectory, ValueError, TypeError) as exc:
+            data = exc if isinstance(exc, MalformedTrajectory) else MalformedTrajectory(
+                "shape", type(exc).__name__, str(exc))
+        if not self.manager.is_requested(start):
+            self._reject_unrequested(start, now)
+            return
+        self._pending_traj[key] = (start, data, now)
+        self._pair(key)
+
+    def _reject_unrequested(self, start, now, trajectory_id=""):
+        """Report an answer for a start time never requested (once per answer)."""
+        self._warn(f"dropping answer for {start:.6f} s: no request for it")
+        self.manager.reject(Reason.NOT_REQUESTED, start, now, trajectory_id,
+                            "no generation request for this start time")
+        if math.isfinite(start):
+            self._dropped[_key(start)] = now
+
+    def _on_zmp(self, msg):
+        try:
+            start = to_sec(msg.header.stamp)
+            times = np.array([to_sec(p.header.stamp) for p in msg.poses], dtype=float)
+            xy = np.array([[p.pose.position.x, p.pose.position.y] for p in msg.poses],
+                          dtype=float).reshape(-1, 2)
+            if times.size == 0 or not (np.isfinite(times).all() and np.isfinite(xy).all()):
+                raise MalformedTrajectory("zmp", times.size, "empty or non-finite")
+            if not self.manager.attach_zmp(start, times, xy):
+                self._pending_zmp[_key(start)] = (start, times, xy)
+        except (TrajectoryManagerError, ValueError, TypeError) as exc:
+            self._warn(f"dropping desired ZMP: {exc}")
+
+    def _pair(self, key):
+        if key not in self._pending_traj or key not in self._pending_info:
+            return
+        start, data, t_arrival = self._pending_traj.pop(key)
+        info, i_arrival = self._pending_info.pop(key)
+        arrival = max(t_arrival, i_arrival)
+        p = self.manager_params.acceptance
+        try:
+            if isinstance(data, MalformedTrajectory):
+                raise data
+            _, names, tfs, pos, vel = data
+            traj = make_trajectory(info.trajectory_id, start, tfs, pos, vel,
+                                   info.next_connection_time, info.end_time, info.connected_to,
+                                   joint_names=names, acceptance=p,
+                                   time_tolerance=p.time_tolerance)
+        except MalformedTrajectory as exc:
+            self._warn(f"dropping trajectory {info.trajectory_id} at {start:.6f} s: {exc}")
+            self.manager.offer_malformed(exc, start, arrival, info.trajectory_id)
+            return
+        decision = self.manager.offer(traj, arrival)
+        if decision.accepted:
+            self.streamer.rewind(traj.start_time, self._now())
+            zmp = self._pending_zmp.pop(key, None)
+            if zmp is not None:
+                self.manager.attach_zmp(*zmp)
+        else:
+            self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
+                       f"{decision.reason.value} {decision.detail}")
+
+    def _purge_unpaired(self, now):
+        """Half answers whose other half did not come within pairing_grace after their start
+        (or their own arrival, if later) are late; forget dropped keys after the grace too."""
+        grace = self.pub_params.pairing_grace
+        for key, (start, _, arrival) in list(self._pending_traj.items()):
+            if now > max(start, arrival) + grace:
+                del self._pending_traj[key]
+                self.manager.reject(Reason.LATE, start, arrival,
+                                    detail="no trajectory_info arrived for this trajectory")
+        for key, (info, arrival) in list(self._pending_info.items()):
+            if now > max(info.start_time, arrival) + grace:
+                del self._pending_info[key]
+                self.manager.reject(Reason.LATE, info.start_time, arrival, info.trajectory_id,
+                                    "no trajectory arrived for this info")
+        for key, (start, _, _) in list(self._pending_zmp.items()):
+            if now > start + grace:
+                del self._pending_zmp[key]
+        for key, when in list(self._dropped.items()):
+            if now > when + grace or now < when - TIME_RESET_THRESHOLD:
+                del self._dropped[key]
+
+    # ------------------------------------------------------------ the update
+    def _update(self):
+        now = self._now()
+        wall = time.monotonic()
+        for req in self.manager.update(now, wall):
+            self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
+            self.get_logger().info(f"generation request for t2 = {req.t2:.3f} s "
+                                   f"(continues {req.connected_to or 'standing'!r})")
+        self._purge_unpaired(now)
+        for window in self.streamer.due(now):
+            t0 = time.perf_counter()
+            chunk = self.manager.reference_chunk(window.t_from, window.n_ticks)
+            self.pub_commands.publish(self._chunk_msg(chunk))
+            self.stats.record(time.monotonic(), time.perf_counter() - t0)
+        if now - self._last_executed >= self.pub_params.executed_period - 1e-9:
+            self._last_executed = now
+            self._publish_executed(now)
+        if now - self._last_zmp >= self.pub_params.zmp_period - 1e-9:
+            self._last_zmp = now
+            self._publish_zmp(now)
+        events = self.manager.drain_events()
+        if events:
+            if any(e.kind == "phase" for e in events):
+                self._publish_phase()
+            self.pub_diag.publish(DiagnosticArray(
+                header=Header(stamp=to_stamp(now)),
+                status=[_status(f"{NODE_NAME}: {e.kind}", e.level, e.message, e.values)
+                        for e in events]))
+
+    # ------------------------------------------------------------ outputs
+    def _chunk_msg(self, chunk):
+        tick_ns = int(round(self.manager_params.stream.tick * 1e9))
+        points = []
+        for k in range(chunk.times.shape[0]):
+            sec, nsec = divmod(k * tick_ns, 1_000_000_000)
+            points.append(JointTrajectoryPoint(
+                positions=_darray(chunk.positions[k]), velocities=_darray(chunk.velocities[k]),
+                time_from_start=Duration(sec=sec, nanosec=nsec)))
+        return JointTrajectory(header=Header(stamp=to_stamp(chunk.times[0])),
+                               joint_names=list(JOINT_NAMES), points=points)
+
+    def _publish_executed(self, now):
+        ref = self.manager.reference_at(np.array([now]))
+        self.pub_executed.publish(JointState(
+            header=Header(stamp=to_stamp(now)), name=list(JOINT_NAMES),
+            position=_darray(ref.positions[0]), velocity=_darray(ref.velocities[0])))
+
+    def _publish_zmp(self, now):
+        z = self.manager.zmp_at(np.array([now]))[0]
+        if np.isfinite(z).all():
+            msg = PointStamped(header=Header(stamp=to_stamp(now), frame_id="odom"))
+            msg.point.x, msg.point.y = float(z[0]), float(z[1])
+            self.pub_zmp.publish(msg)
+
+    def _publish_phase(self):
+        self._last_phase_pub = time.monotonic()
+        self.pub_phase.publish(String(data=self.manager.phase.value))
+
+    def _publish_stats(self):
+        self._last_stats = time.monotonic()
+        values = {k: f"{v:.6g}" for k, v in self.stats.snapshot().items()}
+        values["starved"] = str(self.streamer.starved)
+        values["dropped_inputs"] = str(self._dropped_inputs)
+        values["resends"] = str(self.resends)
+        values["phase"] = self.manager.phase.value
+        self.stats.reset_window()
+        self.pub_diag.publish(DiagnosticArray(
+            header=Header(stamp=to_stamp(self._now())),
+            status=[_status(f"{NODE_NAME}: ticks", "OK", "chunk send statistics", values)]))
+
+
+def _float_or_nan(text):
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _status(name, level, message, values):
+    return DiagnosticStatus(level=LEVEL_BYTES[level], name=name, message=message,
+                            hardware_id="h7",
+                            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+
+
+def main(args=None):
+    """Init, spin until Ctrl-C / SIGTERM, shut down cleanly."""
+    rclpy.init(args=args)  # installs SIGINT and SIGTERM handlers that shut the context down
+    node = TrajectoryManagerNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
