@@ -250,3 +250,30 @@ def test_command_line_entry(walking_bag):
     r = subprocess.run([sys.executable, "-m", "trajectory_manager.bag", "info",
                         os.devnull + "_missing.mcap"], capture_output=True, text=True)
     assert r.returncode == 1 and "cannot read bag" in r.stderr
+
+
+def test_recover_makes_a_killed_bag_readable_everywhere(walking_bag, tmp_path):
+    from pathlib import Path
+
+    from mcap_ros2.reader import read_ros2_messages
+    from rosbags.highlevel import AnyReader
+
+    from trajectory_manager.bag_reader import is_complete, iter_raw
+
+    data = open(walking_bag, "rb").read()
+    killed = tmp_path / "killed.mcap"
+    killed.write_bytes(data[: len(data) // 2])
+    expected = sum(1 for _ in iter_raw(str(killed)))
+    assert expected > 100
+    fixed = str(tmp_path / "fixed.mcap")
+    code, text = _run(["recover", str(killed), fixed])
+    assert code == 0 and f"{expected} messages" in text
+    assert is_complete(fixed)
+    assert sum(1 for _ in read_ros2_messages(fixed)) == expected
+    with AnyReader([Path(fixed)]) as reader:
+        assert sum(c.msgcount for c in reader.connections) == expected
+    before = {r.topic: r.channel.metadata for r in iter_raw(str(killed))}
+    after = {r.topic: r.channel.metadata for r in iter_raw(fixed)}
+    assert before == after  # offered_qos_profiles kept
+    code, _ = _run(["recover", fixed, fixed])
+    assert code == 1

@@ -7,14 +7,17 @@
   Non-finite floats are written as JSON ``NaN`` / ``Infinity`` (Python's json reads them).
 - ``plot BAG --out DIR``: PNG figures (see :mod:`bag_plots`); plots whose topics are missing
   are skipped with a message.
+- ``recover BAG OUT``: copy what a killed bag holds into a complete bag (summary + footer), for
+  readers that need those (mcap_ros2, rosbags, ros2 bag).
 
 For other code: ``read_messages``, ``iter_raw``, ``summarize``, ``message_to_dict`` (re-exported
-from :mod:`bag_reader`).
+from :mod:`bag_reader`) and ``recover``.
 """
 
 import argparse
 import datetime
 import json
+import os
 import sys
 
 import yaml
@@ -114,6 +117,34 @@ def _cmd_plot(args, out):
     return 0 if made else 1
 
 
+def recover(src, dst, options=None):
+    """Copy every readable message of ``src`` (e.g. a killed bag) into a complete bag ``dst``.
+
+    Schemas (their text as stored) and channel metadata are kept, so the copy opens in readers
+    that need the summary and footer (mcap_ros2, rosbags, rosbag2). Returns the message count.
+    """
+    from .recorder import BagWriter, WriterOptions
+
+    if os.path.abspath(src) == os.path.abspath(dst):
+        raise RecorderError(f"recover: output {dst!r} must differ from the input")
+    n = 0
+    with BagWriter(dst, options or WriterOptions(), metadata={"recovered_from": src}) as w:
+        for raw in iter_raw(src):
+            if not w.has_topic(raw.topic):
+                w.add_topic(raw.topic, raw.type_name,
+                            definition=raw.schema.data.decode("utf-8") if raw.schema else None,
+                            metadata=dict(raw.channel.metadata))
+            w.write(raw.topic, raw.data, raw.log_time_ns, raw.publish_time_ns, raw.sequence)
+            n += 1
+    return n
+
+
+def _cmd_recover(args, out):
+    n = recover(args.bag, args.out)
+    out.write(f"wrote {args.out}: {n} messages\n")
+    return 0
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="bag", description="Inspect and plot MCAP walking bags.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -132,6 +163,9 @@ def build_parser():
     plot.add_argument("--contact-threshold", type=float,
                       default=PlotOptions().contact_threshold,
                       help="sole Fz above which a foot is in contact [N]")
+    rec = sub.add_parser("recover", help="copy a killed (footerless) bag into a complete one")
+    rec.add_argument("bag")
+    rec.add_argument("out", help="output .mcap")
     return p
 
 
@@ -142,8 +176,9 @@ def main(argv=None, out=None):
         sys.stderr.write(f"bag: --limit {args.limit} must be >= 0\n")
         return 2
     try:
-        return {"info": _cmd_info, "echo": _cmd_echo, "plot": _cmd_plot}[args.command](
-            args, out)
+        commands = {"info": _cmd_info, "echo": _cmd_echo, "plot": _cmd_plot,
+                    "recover": _cmd_recover}
+        return commands[args.command](args, out)
     except RecorderError as e:
         sys.stderr.write(f"bag: {e}\n")
         return 1

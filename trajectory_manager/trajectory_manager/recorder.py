@@ -265,7 +265,8 @@ class BagWriter:
         """{topic: full type name} of the registered channels."""
         return dict(self._types)
 
-    def add_topic(self, topic, type_name, qos_profiles=None, type_hash=None):
+    def add_topic(self, topic, type_name, qos_profiles=None, type_hash=None, definition=None,
+                  metadata=None):
         """Register a channel; returns its id (the same id again for a known topic).
 
         Args:
@@ -274,6 +275,9 @@ class BagWriter:
             qos_profiles: list of QosProfile the publishers offered (default: one reliable,
                 volatile profile, what rclpy's default publisher offers).
             type_hash: optional ``RIHS01_...`` type hash, stored as rosbag2 (jazzy) does.
+            definition: the ros2msg schema text to store (default: built from the installed
+                .msg files; given when copying a bag).
+            metadata: channel metadata to store as is (default: built from the arguments).
         Raises:
             UnknownMessageType: the type's .msg definition is not installed.
         """
@@ -283,13 +287,16 @@ class BagWriter:
         full = mcap_schema.full_type_name(type_name)
         schema_id = self._schemas.get(full)
         if schema_id is None:
-            text = mcap_schema.message_definition(full)
+            text = definition if definition is not None else mcap_schema.message_definition(full)
             schema_id = self._writer.register_schema(
                 name=full, encoding=mcap_schema.SCHEMA_ENCODING, data=text.encode("utf-8"))
             self._schemas[full] = schema_id
-        meta = {"offered_qos_profiles": offered_qos_yaml(qos_profiles or [QosProfile()])}
-        if type_hash:
-            meta["topic_type_hash"] = str(type_hash)
+        if metadata is not None:
+            meta = {str(k): str(v) for k, v in metadata.items()}
+        else:
+            meta = {"offered_qos_profiles": offered_qos_yaml(qos_profiles or [QosProfile()])}
+            if type_hash:
+                meta["topic_type_hash"] = str(type_hash)
         channel_id = self._writer.register_channel(
             topic=topic, message_encoding=MESSAGE_ENCODING, schema_id=schema_id, metadata=meta)
         self._channels[topic] = channel_id
