@@ -58,6 +58,14 @@ class FootprintPlanner:
         self.conditioner = CommandConditioner(self.command_limits)
         self._step_cycle = self.timing.default_step_cycle
 
+    def reconfigure(self, step_limits, timing, command_limits):
+        """New limits (validated first; raises InvalidParameter), keeping the command state."""
+        validate_limits(step_limits, self.geometry)
+        self.step_limits, self.timing, self.command_limits = step_limits, timing, command_limits
+        self.conditioner.limits = command_limits
+        self._step_cycle = min(max(self._step_cycle, timing.min_step_cycle),
+                               timing.max_step_cycle)
+
     @property
     def step_cycle(self):
         """The step cycle [s] in force (last valid commanded one, or the default)."""

@@ -1,0 +1,75 @@
+"""Helpers shared by the package's rclpy nodes (message conversion, throttled logs, main)."""
+
+import math
+import os
+import sys
+import time
+
+import rclpy
+from builtin_interfaces.msg import Time
+from rclpy.executors import ExternalShutdownException
+
+from .config import config_path
+from .throttle import LogThrottle, message_kind
+
+
+def yaw_from_quaternion(q):
+    """Yaw [rad] of a geometry_msgs/Quaternion (rotation about z of a level pose)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def quaternion_from_yaw(q, yaw):
+    """Fill geometry_msgs/Quaternion ``q`` with the rotation ``yaw`` [rad] about z."""
+    q.x, q.y = 0.0, 0.0
+    q.z, q.w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+    return q
+
+
+def stamp_to_seconds(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def seconds_to_stamp(seconds):
+    """builtin_interfaces/Time of ``seconds`` (rounded to the nanosecond)."""
+    ns = int(round(seconds * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+class ThrottledLogger:
+    """Warnings of a node, at most one per kind per period (wall steady clock)."""
+
+    def __init__(self, logger, period):
+        self.logger = logger
+        self.throttle = LogThrottle(period)
+
+    def warn(self, message, key=None):
+        emit, dropped = self.throttle.check(key or message_kind(message), time.monotonic())
+        if emit:
+            extra = f" ({dropped} similar suppressed)" if dropped else ""
+            self.logger.warning(message + extra)
+
+
+def with_default_params(args, config_name):
+    """argv with ``--ros-args --params-file <config/config_name>`` in front of the user's ROS
+    arguments, so the package YAML gives the defaults and the command line overrides them."""
+    argv = list(sys.argv if args is None else args)
+    path = config_path(config_name)
+    if path is None or not os.path.isfile(path):
+        return argv
+    return argv[:1] + ["--ros-args", "--params-file", path, "--"] + argv[1:]
+
+
+def spin_node(node_factory, args, config_name):
+    """Init rclpy (with the package YAML), spin the node, exit cleanly on Ctrl-C / SIGTERM."""
+    rclpy.init(args=with_default_params(args, config_name))
+    node = None
+    try:
+        node = node_factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
