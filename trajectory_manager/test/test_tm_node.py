@@ -235,3 +235,6 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     np.testing.assert_allclose(got_v, v_exp, atol=1e-3)
     assert got[:, J].max() > reset_pose_array()[J] + 0.29  # the arm really went up
     assert len(ks) == ks[-1] - ks[0] + 1                     # no tick without a reference
+    ticks = [s for s in h.diag if s.name.endswith(": ticks")]
+    if ticks:  # for the benchmark log only; wall-clock numbers are not asserted
+        print({kv.key: kv.value for kv in ticks[-1].values})
