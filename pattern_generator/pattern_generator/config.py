@@ -42,6 +42,13 @@ class GeneratorConfig:
     #: Time over which torso height/posture and arm joints blend from the connection state into
     #: the new plan [s].
     transition_duration: float = 0.4
+    #: Upper-body (arm, neck, finger) moves to a new target start this long after the
+    #: connection, when the correction is free to act again, and take this long [s].
+    upper_body_delay: float = 0.15
+    upper_body_move_duration: float = 1.0
+    #: Torso posture changes start this long after the connection [s] (they are reached at
+    #: the next mid double support, as in the paper).
+    posture_delay: float = 0.15
 
     @classmethod
     def from_dict(cls, values):

@@ -190,8 +190,8 @@ class PatternGenerator:
     def _posture(self, t, tl, conn, posture):
         """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw
         following the mean yaw of the feet plus the commanded offset."""
-        times = [0.0]
-        values = [conn.root_rpy.copy()]
+        times = [0.0, self.cfg.posture_delay]
+        values = [conn.root_rpy.copy(), conn.root_rpy.copy()]
         prev_yaw = conn.root_rpy[2]
         for tk, feet in zip(tl.mid_double_support, tl.feet_at_knots):
             mean_yaw = feet["l"].yaw + 0.5 * float(wrap_angle(feet["r"].yaw - feet["l"].yaw))
@@ -208,7 +208,9 @@ class PatternGenerator:
         goal = start if target is None else np.asarray(target, float)
         if goal.shape != start.shape or not np.all(np.isfinite(goal)):
             raise ValueError(f"upper_body_target must be {start.shape[0]} finite angles")
-        path = np.tile(goal, (t.size, 1))
+        cfg = self.cfg
+        s = smoothstep5((t - cfg.upper_body_delay) / cfg.upper_body_move_duration)[:, None]
+        path = start + s * (goal - start)
         if motion is not None:
             path = path + motion(conn.time + t)
         return transition(t, start, conn.qd[UPPER_COLUMNS], conn.qdd[UPPER_COLUMNS], path,
@@ -283,6 +285,15 @@ def standing_state(time=0.0, q=None, root_pos=None, root_rpy=(0.0, 0.0, 0.0), fe
             p = frame_positions(model, pos, rot, h7.SOLE_FRAMES[s])[0]
             r = rot[0, model.body_index(h7.FOOT_LINKS[s])]
             feet[s] = Footprint(s, float(p[0]), float(p[1]), float(np.arctan2(r[1, 0], r[0, 0])))
+    # Legs exactly at the flat-sole solution (the reset pose's 7-digit angles tilt the soles by
+    # ~1e-5 rad), so the first trajectory starts from exactly this configuration.
+    q = q.copy()
+    rot = rpy_to_matrix(rpy[None])
+    for s in ("l", "r"):
+        f = feet[s]
+        res = LegIK(s).solve(root_pos[None], rot, np.array([[f.x, f.y, 0.0]]),
+                             yaw_to_matrix(np.array([f.yaw])))
+        q[LEG_COLUMNS[s]] = res.q[0]
     z3 = np.zeros(3)
     z36 = np.zeros(q.shape[0])
     return ConnectionState(time=float(time), root_pos=root_pos, root_vel=z3, root_acc=z3,

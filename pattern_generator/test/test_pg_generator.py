@@ -1,0 +1,121 @@
+"""The generator follows the desired ZMP, connects seamlessly, ends standing still, uses the
+payload and the torso posture, and reproduces the paper's reason for 3 steps (Table 1)."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import h7_description as h7
+from pattern_generator.bench import connected_case, jumps, table1
+from pattern_generator.generator import (UPPER_BODY_JOINTS, PatternGenerator, PointMass,
+                                         generate_from_standing, standing_state)
+from pg_helpers import forward_steps
+
+GEN = PatternGenerator()
+
+
+@pytest.mark.parametrize("cycle", [0.7, 1.0, 2.0])
+def test_connected_trajectory_follows_desired_zmp(cycle):
+    first, conn, steps = connected_case(GEN, cycle)
+    traj = GEN.generate(conn, steps)
+    e = traj.zmp_error
+    assert traj.iterations <= GEN.cfg.max_iterations
+    assert e.mean() <= 0.5e-3 and e.max() <= 5e-3
+    # Iterating helped: the first guess was far worse.
+    assert traj.zmp_error_history[0] > 10 * traj.zmp_error_history[-1]
+    assert traj.ik_ok.all()
+    assert traj.duration == pytest.approx(2 * cycle + GEN.cfg.stopping_step_duration, abs=1e-9)
+    dq, dv = jumps(first, traj)
+    assert dq <= 1e-9 and dv <= 1e-3
+
+
+def test_first_trajectory_from_standing():
+    st = standing_state()
+    traj = generate_from_standing(GEN, st, forward_steps(st.feet, "r", 2, 0.2, 1.0, cfg=GEN.cfg))
+    e = traj.zmp_error
+    assert e.mean() <= 0.5e-3 and e.max() <= 5e-3
+    # The reset pose's angles are given to 7 digits, so its soles are flat to ~1e-5 rad;
+    # the generator puts them exactly flat.
+    assert np.abs(traj.q[0] - st.q).max() < 1e-4
+    assert np.allclose(traj.root_pos[0], st.root_pos)
+    assert np.abs(traj.qd[0]).max() < 1e-3
+
+
+@pytest.mark.parametrize("kw", [dict(turn=0.25), dict(turn=-0.25), dict(lateral=0.04),
+                                dict(lateral=-0.04), dict(length=-0.1)])
+def test_turning_sidestepping_backward_converge(kw):
+    length = kw.pop("length", 0.15)
+    st = standing_state()
+    first_swing = "l" if kw.get("turn", 0) > 0 or kw.get("lateral", 0) > 0 else "r"
+    steps = forward_steps(st.feet, first_swing, 2, length, 1.0, cfg=GEN.cfg, **kw)
+    traj = generate_from_standing(GEN, st, steps)
+    assert traj.ik_ok.all()
+    assert traj.zmp_error.mean() <= 0.5e-3 and traj.zmp_error.max() <= 5e-3
+
+
+def test_ends_standing_still_between_the_feet():
+    first, conn, steps = connected_case(GEN, 1.0)
+    traj = GEN.generate(conn, steps)
+    # The centre of mass settles asymptotically over the 1.2 s stopping step: what is left at
+    # the end is a few mrad/s (lateral sway of the hips) and below 1 mm/s at the torso.
+    assert np.abs(traj.qd[-3:]).max() < 6e-3
+    assert np.abs(traj.root_vel[-3:]).max() < 1e-3
+    mid = 0.5 * (traj.soles["l"][-1, :2] + traj.soles["r"][-1, :2])
+    assert np.linalg.norm(traj.zmp[-1] - mid) < 1e-3
+
+
+def test_payload_changes_the_torso_path():
+    hand = GEN.model.body_index(h7.HAND_LINKS["r"])
+    load = (PointMass(hand, np.array([0.0, 0.0, -0.18]), 1.0),)
+    st = standing_state()
+    plain_first = generate_from_standing(GEN, st, forward_steps(st.feet, "r", 2, 0.2, 1.0,
+                                                                cfg=GEN.cfg))
+    first = generate_from_standing(GEN, st, forward_steps(st.feet, "r", 2, 0.2, 1.0,
+                                                          cfg=GEN.cfg), payload=load)
+    from pattern_generator.connection import connection_state
+    conn = connection_state(first)
+    steps = forward_steps(conn.feet, conn.next_swing, 2, 0.2, 1.0, cfg=GEN.cfg)
+    plain = GEN.generate(connection_state(plain_first), steps)
+    loaded = GEN.generate(conn, steps, payload=load)
+    shift = np.abs(loaded.root_pos[:, :2] - plain.root_pos[:, :2]).max()
+    assert shift > 2e-3  # a kilogram in the right hand moves the torso by millimetres
+    assert loaded.zmp_error.mean() <= 0.5e-3 and loaded.zmp_error.max() <= 5e-3
+
+
+def test_torso_posture_and_arm_target_are_reached():
+    first, conn, steps = connected_case(GEN, 1.0)
+    target = np.zeros(len(UPPER_BODY_JOINTS))
+    target[UPPER_BODY_JOINTS.index("r_shoulder_pitch")] = -1.0
+    traj = GEN.generate(conn, steps, torso_posture=(0.0, np.radians(10), 0.0),
+                        upper_body_target=target)
+    assert traj.root_rpy[-1, 1] == pytest.approx(np.radians(10), abs=1e-9)
+    j = h7.JOINT_NAMES.index("r_shoulder_pitch")
+    assert traj.q[-1, j] == pytest.approx(-1.0, abs=1e-9)
+    assert traj.zmp_error.mean() <= 0.5e-3 and traj.zmp_error.max() <= 5e-3
+    # Smooth transitions: no joint jumps between samples.
+    assert np.abs(np.diff(traj.q, axis=0)).max() < 0.05
+
+
+def test_table1_three_steps_are_enough():
+    rows = {r["steps"]: r for r in table1()}
+    for key, tol in (("x_mm", 0.5), ("y_mm", 0.5), ("vx_mm_s", 2.0), ("vy_mm_s", 2.0)):
+        assert abs(rows[3][key] - rows[6][key]) < tol
+    assert (abs(rows[2]["x_mm"] - rows[6]["x_mm"]) > 1.0
+            or abs(rows[2]["vx_mm_s"] - rows[6]["vx_mm_s"]) > 5.0)
+
+
+def test_bad_inputs_raise_clear_errors():
+    first, conn, steps = connected_case(GEN, 1.0)
+    with pytest.raises(ValueError, match="torso_posture"):
+        GEN.generate(conn, steps, torso_posture=(np.nan, 0, 0))
+    with pytest.raises(ValueError, match="upper_body_target"):
+        GEN.generate(conn, steps, upper_body_target=np.zeros(3))
+
+
+def test_core_modules_do_not_import_rclpy():
+    code = ("import sys, pattern_generator.generator, pattern_generator.bench, "
+            "pattern_generator.connection, pattern_generator.tridiagonal; "
+            "assert 'rclpy' not in sys.modules, 'rclpy imported'")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
