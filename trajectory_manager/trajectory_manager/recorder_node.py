@@ -169,27 +169,27 @@ class RecorderNode(Node):
 
     def _subscribe(self, topic, type_name):
         infos = self.get_publishers_info_by_topic(topic)
+        if not infos:
+            # Only subscribers so far (e.g. our own /clock time source): the QoS to request
+            # depends on the publishers' offers, so wait for one (next discovery).
+            return
         offered = [i.qos_profile for i in infos]
         try:
             cls = message_class(type_name)
-            type_hash = str(infos[0].topic_type_hash) if infos else None
+            type_hash = str(infos[0].topic_type_hash)
             self.writer.add_topic(topic, type_name, [offered_profile(q) for q in offered],
                                   type_hash=type_hash)
         except (RecorderError, ImportError, AttributeError, ValueError) as e:
             self._skipped.add(topic)
             self.get_logger().warning(f"not recording {topic} [{type_name}]: {e}")
             return
+        reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+        latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST,
             depth=self.config.queue_depth,
-            reliability=(ReliabilityPolicy.RELIABLE
-                         if offered and all(q.reliability == ReliabilityPolicy.RELIABLE
-                                            for q in offered)
-                         else ReliabilityPolicy.BEST_EFFORT),
-            durability=(DurabilityPolicy.TRANSIENT_LOCAL
-                        if offered and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                                           for q in offered)
-                        else DurabilityPolicy.VOLATILE),
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
         )
         self._subscriptions_by_topic[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
