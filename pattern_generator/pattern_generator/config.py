@@ -34,9 +34,9 @@ class GeneratorConfig:
     #: Duration of the stopping step, mid double support to standing still [s] (paper: 1.2).
     stopping_step_duration: float = 1.2
     #: Single support of the stopping step [s].
-    stopping_single_support: float = 0.55
+    stopping_single_support: float = 0.5
     #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
-    stopping_zmp_transfer: float = 0.4
+    stopping_zmp_transfer: float = 0.3
     #: Double support before the first step when starting from standing [s].
     start_double_support: float = 0.8
     #: Time over which torso height/posture and arm joints blend from the connection state into

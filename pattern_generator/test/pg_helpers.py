@@ -28,8 +28,8 @@ def forward_steps(feet, first_swing, n, length, cycle, ds_share=0.2, stop=True, 
         y = sup.y + s * fwd + c * (width + lat) if not last else sup.y + c * width
         fp = Footprint(side, float(x), float(y), float(yaw))
         if last:
-            steps.append(Step(fp, cfg.stopping_single_support if cfg else 0.55,
-                              cfg.stopping_zmp_transfer if cfg else 0.4))
+            steps.append(Step(fp, cfg.stopping_single_support if cfg else 0.5,
+                              cfg.stopping_zmp_transfer if cfg else 0.3))
         else:
             steps.append(Step(fp, ss, ds))
         feet[side] = fp
