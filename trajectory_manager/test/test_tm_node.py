@@ -18,7 +18,9 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Header
+from geometry_msgs.msg import PointStamped, PoseStamped
+from nav_msgs.msg import Path
+from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from trajectory_manager.node import to_sec, to_stamp
@@ -63,6 +65,17 @@ class Harness:
         self.node.create_subscription(JointTrajectory, "/joint_commands", self._on_cmd, rel)
         self.node.create_subscription(DiagnosticArray, "/diagnostics",
                                       lambda m: self.diag.extend(m.status), rel)
+        self.pub_zmp = self.node.create_publisher(Path, "/walking/desired_zmp", rel)
+        self.phases, self.executed, self.zmp = [], [], []
+        self.feedback = True
+        self.node.create_subscription(String, "/walking/phase",
+                                      lambda m: self.phases.append(m.data), rel)
+        self.node.create_subscription(
+            JointState, "/walking/executed",
+            lambda m: self.executed.append((to_sec(m.header.stamp), np.array(m.position))), 10)
+        self.node.create_subscription(
+            PointStamped, "/zmp/desired",
+            lambda m: self.zmp.append((to_sec(m.header.stamp), m.point.x, m.point.y)), 10)
 
     def _on_req(self, msg):
         self.requests.append((self.now, to_sec(msg.stamp), msg.frame_id))
@@ -83,7 +96,7 @@ class Harness:
         """Publish clock and feedback; advance one tick if the references cover it."""
         self.pub_clock.publish(Clock(clock=to_stamp(self.now)))
         k = int(round(self.now / TICK))
-        if k % 5 == 0:
+        if k % 5 == 0 and self.feedback:
             self.pub_js.publish(JointState(header=Header(stamp=to_stamp(self.now)),
                                            name=list(JOINT_NAMES),
                                            position=reset_pose_array().tolist()))
@@ -177,6 +190,12 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     nct, end = t2 + 0.5, t2 + 1.0
     tfs, pos, vel = arm_bump_arrays(t2, 1.0, t2, 0.6, amplitude=0.3)
     h.send("g1", t2, tfs, pos, vel, nct, end)
+    zmp = Path(header=Header(stamp=to_stamp(t2), frame_id="odom"))
+    for t, y in ((t2, 0.05), (end, -0.05)):  # a desired ZMP moving linearly from y 5 to -5 cm
+        ps = PoseStamped(header=Header(stamp=to_stamp(t), frame_id="odom"))
+        ps.pose.position.x, ps.pose.position.y = 0.01, y
+        zmp.poses.append(ps)
+    h.pub_zmp.publish(zmp)
     h.wait_for(lambda: h.decisions(), "a decision on g1")
     d = h.decisions()[0]
     assert d["reason"] == "accepted" and d["trajectory_id"] == "g1"
@@ -235,6 +254,24 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     np.testing.assert_allclose(got_v, v_exp, atol=1e-3)
     assert got[:, J].max() > reset_pose_array()[J] + 0.29  # the arm really went up
     assert len(ks) == ks[-1] - ks[0] + 1                     # no tick without a reference
+    # /walking/executed at <= 100 Hz follows the commands; /zmp/desired interpolates the Path.
+    stamps = np.array([t for t, _ in h.executed])
+    assert len(stamps) > 50 and np.diff(stamps).min() >= 0.01 - 1e-9
+    t_e, q_e = h.executed[len(h.executed) // 2]
+    np.testing.assert_allclose(q_e, arm_bump(np.array([t_e]), t2, 0.6, 0.3)[0][0], atol=1e-6)
+    z = np.array([(t, x, y) for t, x, y in h.zmp if t2 <= t <= end])
+    assert len(z) > 20
+    np.testing.assert_allclose(z[:, 1], 0.01, atol=1e-9)
+    np.testing.assert_allclose(z[:, 2], 0.05 - 0.1 * (z[:, 0] - t2) / (end - t2), atol=1e-6)
+    for phase in ("standing", "walking", "stopping"):
+        assert phase in h.phases
+
+    # --- feedback stops: safe_stop; it comes back: standing -----------------------------
+    h.feedback = False
+    h.wait_for(lambda: h.phases[-1] == "safe_stop", "safe_stop after feedback loss")
+    h.feedback = True
+    h.wait_for(lambda: h.phases[-1] == "standing", "standing after feedback returns")
+
     ticks = [s for s in h.diag if s.name.endswith(": ticks")]
     if ticks:  # for the benchmark log only; wall-clock numbers are not asserted
         print({kv.key: kv.value for kv in ticks[-1].values})
