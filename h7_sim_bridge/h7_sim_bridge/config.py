@@ -36,7 +36,8 @@ class ServoGains:
         for n in ("position_gain", "velocity_gain", "effort_scale"):
             _positive(n, getattr(self, n))
         if self.position_gain > 1.0:
-            raise InvalidConfig(f"position_gain above 1 overshoots every tick: {self.position_gain}")
+            raise InvalidConfig(f"position_gain above 1 overshoots every tick: "
+                                f"{self.position_gain}")
 
 
 @dataclass(frozen=True)

@@ -181,17 +181,21 @@ class PyBulletBackend(SimBackend):
             raise InvalidReference(f"{name} must have shape ({len(self.joint_names)},), "
                                    f"got {a.shape}")
         if not np.all(np.isfinite(a)):
-            raise InvalidReference(f"{name} has non-finite values at joints "
-                                   f"{[self.joint_names[i] for i in np.flatnonzero(~np.isfinite(a))]}")
+            bad = [self.joint_names[i] for i in np.flatnonzero(~np.isfinite(a))]
+            raise InvalidReference(f"{name} has non-finite values at joints {bad}")
         return a
 
     def _apply_references(self):
+        n = len(self._joint_ids)
+        servo = self.config.servo
+        if getattr(self, "_gain_lists", (None,))[0] is not servo:
+            self._gain_lists = (servo, [servo.position_gain] * n, [servo.velocity_gain] * n,
+                                self._effort.tolist())
+        _, kp, kd, effort = self._gain_lists
         p.setJointMotorControlArray(
             self._robot, self._joint_ids, p.POSITION_CONTROL,
             targetPositions=self._q_ref.tolist(), targetVelocities=self._dq_ref.tolist(),
-            positionGains=[self.config.servo.position_gain] * len(self._joint_ids),
-            velocityGains=[self.config.servo.velocity_gain] * len(self._joint_ids),
-            forces=self._effort.tolist(), physicsClientId=self._client)
+            positionGains=kp, velocityGains=kd, forces=effort, physicsClientId=self._client)
 
     # ------------------------------------------------------------------ interface
     @property

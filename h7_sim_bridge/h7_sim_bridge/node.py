@@ -1,0 +1,464 @@
+"""ROS 2 bridge node: runs the PyBullet H7 and IS the clock (publishes /clock).
+
+Thin layer: parameters -> SimConfig, /joint_commands -> ReferenceBuffer, Observation ->
+messages. The loop runs on wall time (this node never uses sim time):
+
+- ``lockstep``: a tick is advanced only when the reference buffer holds the reference of the
+  next tick. Until the first chunk ever arrives, the reset pose is held and time advances at
+  most at ``real_time_factor`` (so the robot stands without a manager); after that the
+  simulator strictly waits for references.
+- ``realtime``: ticks are paced to wall time x ``real_time_factor``; when the buffer runs dry
+  the last reference is held.
+"""
+
+import math
+import signal
+import sys
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import InertiaStamped, PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+from trajectory_msgs.msg import JointTrajectory
+
+import h7_description as hd
+
+from .config import ContactParams, PayloadLimits, ServoGains, SimConfig
+from .errors import InvalidPayload, InvalidReference, SimBridgeError, UnknownLink
+from .fall import FallThresholds
+from .observation import SIDES
+from .pybullet_backend import PyBulletBackend
+from .reference_buffer import ReferenceBuffer
+
+NODE_NAME = "h7_sim_bridge"
+#: Seconds between two identical error/warning logs.
+LOG_THROTTLE_S = 1.0
+#: When the real-time loop lags wall time by more than this [s], it stops trying to catch up.
+MAX_PACING_LAG_S = 0.1
+
+_DEFAULTS = {
+    "mode": "lockstep",
+    "gui": False,
+    "timestep": SimConfig.timestep,
+    "solver_iterations": SimConfig.solver_iterations,
+    "real_time_factor": 1.0,
+    "clock_rate": 1000.0,
+    "state_rate": 200.0,
+    "diagnostics_rate": 1.0,
+    "wait_timeout": 0.001,
+    "spin_every_ticks": 5,
+    "max_reference_lead": 10.0,
+    "servo.position_gain": ServoGains.position_gain,
+    "servo.velocity_gain": ServoGains.velocity_gain,
+    "servo.effort_scale": ServoGains.effort_scale,
+    "contact.lateral_friction": ContactParams.lateral_friction,
+    "contact.spinning_friction": ContactParams.spinning_friction,
+    "contact.restitution": ContactParams.restitution,
+    "contact.min_normal_force": ContactParams.min_normal_force,
+    "fall.max_root_drop": FallThresholds.max_root_drop,
+    "fall.max_tilt": FallThresholds.max_tilt,
+    "fall.leg_self_collision_is_fall": FallThresholds.leg_self_collision_is_fall,
+    "payload.max_mass": PayloadLimits.max_mass,
+    "payload.max_offset": PayloadLimits.max_offset,
+}
+#: Parameters fixed at start (changing them needs a restart).
+_READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead"} | {
+    k for k in _DEFAULTS if k.startswith(("contact.", "payload."))}
+
+
+def _stamp(msg_stamp, ns):
+    msg_stamp.sec, msg_stamp.nanosec = divmod(int(ns), 1_000_000_000)
+
+
+def _kv(key, value):
+    return KeyValue(key=key, value=str(value))
+
+
+class SimBridgeNode(Node):
+    """The simulator bridge (see module docstring and README.md)."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        for name, default in _DEFAULTS.items():
+            self.declare_parameter(name, default)
+        p = {n: self.get_parameter(n).value for n in _DEFAULTS}
+        if p["mode"] not in ("lockstep", "realtime"):
+            raise SimBridgeError(f"mode must be lockstep or realtime, got {p['mode']!r}")
+        self._mode = p["mode"]
+        self._config = SimConfig(
+            timestep=float(p["timestep"]), gui=bool(p["gui"]),
+            solver_iterations=int(p["solver_iterations"]),
+            servo=self._servo_from(p), contact=ContactParams(
+                lateral_friction=float(p["contact.lateral_friction"]),
+                spinning_friction=float(p["contact.spinning_friction"]),
+                restitution=float(p["contact.restitution"]),
+                min_normal_force=float(p["contact.min_normal_force"])),
+            fall=self._fall_from(p),
+            payload=PayloadLimits(max_mass=float(p["payload.max_mass"]),
+                                  max_offset=float(p["payload.max_offset"])))
+        self._rates_from(p)
+        self._backend = PyBulletBackend(self._config)
+        obs = self._backend.reset()
+        self._dt = self._backend.timestep
+        self._dt_ns = int(round(self._dt * 1e9))
+        self._buffer = ReferenceBuffer(self._dt, initial_positions=obs.joint_positions,
+                                       max_lead=float(p["max_reference_lead"]))
+        self.add_on_set_parameters_callback(self._on_parameters)
+
+        self._pub_clock = self.create_publisher(Clock, "/clock", 10)
+        self._pub_js = self.create_publisher(JointState, "/joint_states", 10)
+        self._pub_imu = self.create_publisher(Imu, "/imu", 10)
+        self._pub_wrench = [self.create_publisher(WrenchStamped, f"/{hd.SOLE_FRAMES[s]}/wrench",
+                                                  10) for s in SIDES]
+        self._pub_zmp = self.create_publisher(PointStamped, "/zmp/measured", 10)
+        self._pub_odom = self.create_publisher(Odometry, "/odom", 10)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_subscription(JointTrajectory, "/joint_commands", self._on_commands, 10)
+        self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, 10)
+
+        self._last_refs = None
+        self._stop = False
+        self._fallen = False
+        self._contact_state = ((), ())
+        self.stats = {"chunks_accepted": 0, "chunks_rejected": 0, "payload_rejected": 0,
+                      "ticks": 0, "step_time_s": 0.0, "wait_time_s": 0.0}
+        self._wall0 = time.perf_counter()
+        self._pace_origin = (self._wall0, 0)
+        self._last_diag_wall = self._wall0
+        self._last_diag_ticks = 0
+        self.get_logger().info(
+            f"H7 simulation ready: mode {self._mode}, dt {self._dt} s, clock every "
+            f"{self._clock_every} ticks, state every {self._state_every} ticks, standing height "
+            f"{self._backend.standing_height:.4f} m")
+        self._publish_state(obs)
+
+    # ------------------------------------------------------------------ parameters
+    @staticmethod
+    def _servo_from(p):
+        return ServoGains(position_gain=float(p["servo.position_gain"]),
+                          velocity_gain=float(p["servo.velocity_gain"]),
+                          effort_scale=float(p["servo.effort_scale"]))
+
+    @staticmethod
+    def _fall_from(p):
+        return FallThresholds(max_root_drop=float(p["fall.max_root_drop"]),
+                              max_tilt=float(p["fall.max_tilt"]),
+                              leg_self_collision_is_fall=bool(
+                                  p["fall.leg_self_collision_is_fall"]))
+
+    def _rates_from(self, p):
+        dt = float(p["timestep"]) if "timestep" in p else self._dt
+        for n in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
+                  "wait_timeout"):
+            v = float(p[n])
+            if not (math.isfinite(v) and v > 0):
+                raise SimBridgeError(f"{n} must be > 0, got {v!r}")
+        self._clock_every = max(1, int(round(1.0 / (float(p["clock_rate"]) * dt))))
+        self._state_every = max(1, int(round(1.0 / (float(p["state_rate"]) * dt))))
+        self._diag_period = 1.0 / float(p["diagnostics_rate"])
+        self._rtf_target = float(p["real_time_factor"])
+        self._wait_timeout = float(p["wait_timeout"])
+        self._spin_every = int(p["spin_every_ticks"])
+        if self._spin_every < 1:
+            raise SimBridgeError(f"spin_every_ticks must be >= 1, got {self._spin_every}")
+
+    def _on_parameters(self, params):
+        changed = {q.name: q.value for q in params}
+        fixed = sorted(set(changed) & _READ_ONLY)
+        if fixed:
+            return SetParametersResult(successful=False,
+                                       reason=f"{fixed} are fixed at start (restart the node)")
+        p = {n: self.get_parameter(n).value for n in _DEFAULTS}
+        p.update(changed)
+        p["timestep"] = self._dt
+        try:
+            servo, fall = self._servo_from(p), self._fall_from(p)
+            self._rates_from(p)
+        except (SimBridgeError, TypeError, ValueError) as e:
+            return SetParametersResult(successful=False, reason=str(e))
+        self._backend.set_servo_gains(servo)
+        self._backend.set_fall_thresholds(fall)
+        self._pace_origin = (time.perf_counter(), self._backend.ticks)
+        self.get_logger().info(f"parameters changed: {changed}")
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ inputs
+    def _on_commands(self, msg):
+        try:
+            names = list(msg.joint_names)
+            pts = msg.points
+            k = len(names)
+            if not pts:
+                raise InvalidReference("chunk has no points")
+            if any(len(pt.positions) != k for pt in pts):
+                raise InvalidReference(f"chunk point positions lengths "
+                                       f"{sorted({len(pt.positions) for pt in pts})} != {k} "
+                                       f"joint names")
+            nv = {len(pt.velocities) for pt in pts}
+            if nv not in ({0}, {k}):
+                raise InvalidReference(f"chunk point velocities lengths {sorted(nv)} != {k}")
+            q = np.array([pt.positions for pt in pts], dtype=float)
+            dq = np.array([pt.velocities for pt in pts], dtype=float) if nv == {k} else None
+            tfs = np.array([pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec
+                            for pt in pts])
+            t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            r = self._buffer.insert(t0, names, tfs, q, dq, now_tick=self._backend.ticks)
+        except InvalidReference as e:
+            self.stats["chunks_rejected"] += 1
+            self.get_logger().error(f"/joint_commands chunk rejected: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        self.stats["chunks_accepted"] += 1
+        if self.stats["chunks_accepted"] == 1:
+            self.get_logger().info(f"first reference chunk at {r.first_tick * self._dt:.3f} s: "
+                                   f"{self._mode} follows the references from now on")
+        if r.unknown_joints:
+            self.get_logger().warning(f"/joint_commands: unknown joints ignored: "
+                                      f"{list(r.unknown_joints)}",
+                                      throttle_duration_sec=LOG_THROTTLE_S)
+        if r.gap_ticks and self.stats["chunks_accepted"] > 1:
+            self.get_logger().warning(f"/joint_commands: gap of {r.gap_ticks} ticks before "
+                                      f"{r.first_tick * self._dt:.3f} s filled by holding",
+                                      throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _on_payload(self, msg):
+        link = msg.header.frame_id
+        com = (msg.inertia.com.x, msg.inertia.com.y, msg.inertia.com.z)
+        try:
+            self._backend.attach_payload(msg.inertia.m, link, com)
+        except (InvalidPayload, UnknownLink) as e:
+            self.stats["payload_rejected"] += 1
+            self.get_logger().error(f"/walking/payload rejected: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        self.get_logger().info(f"payload {msg.inertia.m} kg at {com} m in {link!r}"
+                               if msg.inertia.m > 0 else "payload cleared")
+
+    # ------------------------------------------------------------------ loop
+    def can_step(self):
+        """True when the next tick may be simulated (lockstep: its reference is buffered)."""
+        if self._mode == "lockstep" and self._buffer.ever_received:
+            return self._buffer.covers(self._backend.ticks + 1)
+        return True
+
+    def paced(self):
+        """True when the next tick is paced to wall time (real time, or lockstep before refs)."""
+        return self._mode == "realtime" or not self._buffer.ever_received
+
+    def tick(self):
+        """Simulate one tick with its reference and publish what is due."""
+        t0 = time.perf_counter()
+        k = self._backend.ticks + 1
+        q, dq = self._buffer.reference(k)
+        last = self._last_refs
+        if last is None or not (np.array_equal(q, last[0]) and np.array_equal(dq, last[1])):
+            self._backend.set_joint_references(q, dq)
+            self._last_refs = (np.array(q), np.array(dq))
+        self._backend.step()
+        self._buffer.discard_before(k + 1)
+        if k % self._clock_every == 0:
+            msg = Clock()
+            _stamp(msg.clock, k * self._dt_ns)
+            self._pub_clock.publish(msg)
+        if k % self._state_every == 0:
+            self._publish_state(self._backend.observe())
+        self.stats["ticks"] += 1
+        self.stats["step_time_s"] += time.perf_counter() - t0
+
+    def spin_loop(self, executor, until=None):
+        """Run the wall-time loop until shutdown (or until ``until()`` is true)."""
+        while rclpy.ok() and not self._stop and (until is None or not until()):
+            # Callbacks between ticks: every spin_every_ticks (a spin costs ~0.3 ms; chunks
+            # arrive tens of ticks ahead), and whenever the loop waits below.
+            if self._backend.ticks % self._spin_every == 0:
+                executor.spin_once(timeout_sec=0.0)
+            now = time.perf_counter()
+            if now - self._last_diag_wall >= self._diag_period:
+                self._publish_status(now)
+            if not self.can_step():
+                w0 = time.perf_counter()
+                executor.spin_once(timeout_sec=self._wait_timeout)
+                self.stats["wait_time_s"] += time.perf_counter() - w0
+                self._pace_origin = (time.perf_counter(), self._backend.ticks)
+                continue
+            if self.paced():
+                wall0, tick0 = self._pace_origin
+                due = wall0 + (self._backend.ticks + 1 - tick0) * self._dt / self._rtf_target
+                ahead = due - time.perf_counter()
+                if ahead > 0:
+                    executor.spin_once(timeout_sec=min(ahead, self._wait_timeout))
+                    continue
+                if -ahead > MAX_PACING_LAG_S:  # too slow for real time: run as fast as we can
+                    self._pace_origin = (time.perf_counter(), self._backend.ticks)
+            self.tick()
+
+    # ------------------------------------------------------------------ outputs
+    def _publish_state(self, obs):
+        ns = self._backend.ticks * self._dt_ns
+        js = JointState()
+        _stamp(js.header.stamp, ns)
+        js.name = list(hd.JOINT_NAMES)
+        js.position = obs.joint_positions.tolist()
+        js.velocity = obs.joint_velocities.tolist()
+        js.effort = obs.joint_efforts.tolist()
+        self._pub_js.publish(js)
+
+        imu = Imu()
+        _stamp(imu.header.stamp, ns)
+        imu.header.frame_id = hd.IMU_FRAME
+        (imu.orientation.x, imu.orientation.y, imu.orientation.z,
+         imu.orientation.w) = obs.imu_orientation.tolist()
+        (imu.angular_velocity.x, imu.angular_velocity.y,
+         imu.angular_velocity.z) = obs.imu_angular_velocity.tolist()
+        (imu.linear_acceleration.x, imu.linear_acceleration.y,
+         imu.linear_acceleration.z) = obs.imu_linear_acceleration.tolist()
+        self._pub_imu.publish(imu)
+
+        for k, s in enumerate(SIDES):
+            w = WrenchStamped()
+            _stamp(w.header.stamp, ns)
+            w.header.frame_id = hd.SOLE_FRAMES[s]
+            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = obs.sole_forces[k].tolist()
+            (w.wrench.torque.x, w.wrench.torque.y,
+             w.wrench.torque.z) = obs.sole_torques[k].tolist()
+            self._pub_wrench[k].publish(w)
+
+        if obs.zmp_valid:  # no ZMP without load on the feet: nothing is published
+            z = PointStamped()
+            _stamp(z.header.stamp, ns)
+            z.header.frame_id = "odom"
+            z.point.x, z.point.y, z.point.z = obs.zmp.tolist()
+            self._pub_zmp.publish(z)
+
+        od = Odometry()
+        _stamp(od.header.stamp, ns)
+        od.header.frame_id = "odom"
+        od.child_frame_id = hd.BASE_LINK
+        pose = od.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = obs.base_position.tolist()
+        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+         pose.orientation.w) = obs.base_orientation.tolist()
+        # nav_msgs/Odometry: the twist is expressed in child_frame_id (base_link).
+        rot = _matrix(obs.base_orientation)
+        v, w_ = rot.T @ obs.base_linear_velocity, rot.T @ obs.base_angular_velocity
+        tw = od.twist.twist
+        tw.linear.x, tw.linear.y, tw.linear.z = v.tolist()
+        tw.angular.x, tw.angular.y, tw.angular.z = w_.tolist()
+        self._pub_odom.publish(od)
+        self._events(obs, ns)
+
+    def _events(self, obs, ns):
+        statuses = []
+        if obs.fall.fallen != self._fallen:
+            self._fallen = obs.fall.fallen
+            st = DiagnosticStatus(name=f"{NODE_NAME}: fall", hardware_id="h7")
+            if obs.fall.fallen:
+                st.level = DiagnosticStatus.ERROR
+                st.message = "fallen: " + "; ".join(obs.fall.reasons)
+                self.get_logger().error(f"robot fell at {obs.time:.3f} s: {st.message}")
+            else:
+                st.level = DiagnosticStatus.OK
+                st.message = "standing again"
+            st.values = [_kv("time", f"{obs.time:.3f}"), _kv("root_drop_m",
+                         f"{obs.fall.root_drop:.4f}"),
+                         _kv("tilt_deg", f"{math.degrees(obs.fall.tilt):.2f}")]
+            statuses.append(st)
+        allowed = set(self._config.fall.allowed_ground_links)
+        contacts = (tuple(n for n in obs.ground_links if n not in allowed),
+                    obs.leg_self_collisions)
+        if contacts != self._contact_state:
+            self._contact_state = contacts
+            st = DiagnosticStatus(name=f"{NODE_NAME}: contacts", hardware_id="h7")
+            st.level = DiagnosticStatus.WARN if any(contacts) else DiagnosticStatus.OK
+            st.message = ("unexpected contacts" if any(contacts) else "only soles on the ground")
+            st.values = [_kv("time", f"{obs.time:.3f}"),
+                         _kv("ground_links_other_than_feet", ",".join(contacts[0])),
+                         _kv("leg_self_collisions",
+                             ",".join(f"{a}/{b}" for a, b in contacts[1]))]
+            statuses.append(st)
+        if statuses:
+            self._publish_diag(statuses, ns)
+
+    def _publish_diag(self, statuses, ns):
+        msg = DiagnosticArray()
+        _stamp(msg.header.stamp, ns)
+        msg.status = statuses
+        self._pub_diag.publish(msg)
+
+    def real_time_factor(self):
+        """Simulated seconds per wall second since the start."""
+        wall = time.perf_counter() - self._wall0
+        return self._backend.time / wall if wall > 0 else 0.0
+
+    def _publish_status(self, now):
+        ticks = self._backend.ticks
+        rtf = (ticks - self._last_diag_ticks) * self._dt / max(now - self._last_diag_wall, 1e-9)
+        self._last_diag_wall, self._last_diag_ticks = now, ticks
+        waiting = self._mode == "lockstep" and not self.can_step()
+        st = DiagnosticStatus(name=f"{NODE_NAME}: status", hardware_id="h7",
+                              level=DiagnosticStatus.OK,
+                              message="waiting for references" if waiting else "running")
+        n = max(self.stats["ticks"], 1)
+        end = self._buffer.end_tick
+        st.values = [_kv("mode", self._mode), _kv("sim_time", f"{self._backend.time:.3f}"),
+                     _kv("real_time_factor", f"{rtf:.3f}"),
+                     _kv("tick_cost_ms", f"{1e3 * self.stats['step_time_s'] / n:.3f}"),
+                     _kv("references_until", "" if end is None else f"{end * self._dt:.3f}"),
+                     _kv("chunks_accepted", self.stats["chunks_accepted"]),
+                     _kv("chunks_rejected", self.stats["chunks_rejected"]),
+                     _kv("payload", self._backend.payload),
+                     _kv("fallen", self._fallen)]
+        self._publish_diag([st], ticks * self._dt_ns)
+
+    def request_stop(self):
+        """Leave spin_loop at the next iteration (SIGTERM)."""
+        self._stop = True
+
+    def destroy_node(self):
+        self._backend.close()
+        return super().destroy_node()
+
+
+def _matrix(q):
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimBridgeNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        signal.signal(signal.SIGTERM, lambda *_: node.request_stop())
+        node.spin_loop(executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:  # noqa: BLE001 - a publish racing the Ctrl-C shutdown is not an error
+        if rclpy.ok():
+            raise
+    except SimBridgeError as e:
+        print(f"{NODE_NAME}: {e}", file=sys.stderr)
+        return 1
+    finally:
+        if node is not None:
+            print(f"{NODE_NAME}: stopping at sim time {node._backend.time:.3f} s, real-time "
+                  f"factor {node.real_time_factor():.3f}", file=sys.stderr)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""The bridge node as a process over DDS, lockstep: it follows a chunk, waits at its end,
+and survives bad chunks (logged)."""
+
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from builtin_interfaces.msg import Duration  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint  # noqa: E402
+
+import h7_description as hd  # noqa: E402
+
+JOINT = "l_shoulder_pitch"
+DT = 1e-3
+
+
+def _domain():
+    # A domain of our own, distinct from the session's (the root conftest picks 1..100).
+    return 1 + (int(os.environ.get("ROS_DOMAIN_ID", "1")) + 50) % 100
+
+
+def _chunk(t0, names, q, dq):
+    msg = JointTrajectory()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(round(t0 * 1e9)), 10**9)
+    msg.joint_names = names
+    for k in range(len(q)):
+        pt = JointTrajectoryPoint()
+        pt.positions = [float(v) for v in q[k]]
+        pt.velocities = [float(v) for v in dq[k]]
+        pt.time_from_start = Duration(sec=0, nanosec=int(k * DT * 1e9))
+        msg.points.append(pt)
+    return msg
+
+
+@pytest.fixture
+def bridge(tmp_path):
+    dom = _domain()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    log = open(tmp_path / "node.log", "w+")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "h7_sim_bridge.node", "--ros-args", "-p", "mode:=lockstep",
+         "-p", "state_rate:=200.0", "-p", "diagnostics_rate:=2.0"],
+        env=env, stdout=log, stderr=subprocess.STDOUT)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=dom)
+    node = rclpy.create_node("sb_probe", context=ctx)
+    try:
+        yield proc, node, ctx, tmp_path / "node.log"
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+        node.destroy_node()
+        rclpy.shutdown(context=ctx)
+        log.close()
+
+
+def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
+    proc, node, ctx, log_path = bridge
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    clock, states = [], []
+    node.create_subscription(Clock, "/clock",
+                             lambda m: clock.append(m.clock.sec + 1e-9 * m.clock.nanosec), 100)
+    j = hd.JOINT_NAMES.index(JOINT)
+    node.create_subscription(
+        JointState, "/joint_states",
+        lambda m: states.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec,
+                                 m.position[j])), 100)
+    status = {}
+    node.create_subscription(
+        DiagnosticArray, "/diagnostics",
+        lambda m: status.update({v.key: v.value for s in m.status if s.name.endswith("status")
+                                 for v in s.values}), 10)
+    pub = node.create_publisher(JointTrajectory, "/joint_commands", 10)
+
+    def spin_for(seconds, until=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not (until and until()):
+            ex.spin_once(timeout_sec=0.01)
+            assert proc.poll() is None, log_path.read_text()
+
+    # Before any reference the sim free-runs holding the reset pose.
+    spin_for(30.0, until=lambda: len(clock) > 50 and pub.get_subscription_count() > 0)
+    assert clock, "no /clock from the bridge: " + log_path.read_text()
+
+    # Chunk: 0.6 s raising the arm by 0.3 rad (smooth), 100 ms ahead of sim time, with an
+    # unknown joint name in it (ignored) and the names not in JOINT_NAMES order.
+    t0 = round(clock[-1] + 0.1, 3)
+    n = 600
+    w = np.pi / (n * DT)
+    t = DT * np.arange(n)
+    q = 0.15 * (1 - np.cos(w * t))
+    dq = 0.15 * w * np.sin(w * t)
+    names = ["bogus_joint", JOINT]
+    pub.publish(_chunk(t0, names, np.c_[np.zeros(n), q], np.c_[np.zeros(n), dq]))
+    # A NaN chunk (rejected whole: must not cut the good one) and a ragged one.
+    bad = _chunk(t0 + 0.3, [JOINT], np.full((10, 1), np.nan), np.zeros((10, 1)))
+    pub.publish(bad)
+    ragged = _chunk(t0 + 0.3, [JOINT, "l_elbow_pitch"], np.zeros((3, 2)), np.zeros((3, 2)))
+    ragged.points[1].positions = [0.0]
+    pub.publish(ragged)
+    t_end = t0 + (n - 1) * DT
+    spin_for(30.0, until=lambda: clock and clock[-1] >= t_end - 1e-9)
+    spin_for(1.0)
+    # Lockstep: time stops exactly where the references end.
+    assert clock[-1] == pytest.approx(t_end, abs=1.5 * DT)
+    last = clock[-1]
+    spin_for(1.0)
+    assert clock[-1] == last
+    assert status.get("chunks_rejected") == "2" and status.get("chunks_accepted") == "1"
+    # /joint_states follows the reference.
+    st = np.array([s for s in states if t0 + 0.05 <= s[0] <= t_end])
+    assert len(st) > 50
+    ref = np.interp(st[:, 0], t0 + t, q)
+    assert np.abs(st[:, 1] - ref).max() < 0.01
+    assert st[-1, 1] == pytest.approx(0.3, abs=0.01)
+    # Still alive, bad inputs logged.
+    assert proc.poll() is None
+    text = log_path.read_text()
+    assert "chunk rejected" in text and "not finite" in text
+    # (the ragged chunk's error is the same log line within the 1 s throttle)
+    assert "unknown joints ignored: ['bogus_joint']" in text
