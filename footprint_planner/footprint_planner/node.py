@@ -9,17 +9,16 @@ import math
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Path
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64
 
 from .command import Command
-from .config import PLANNER_GROUPS, build_group, group_defaults
+from .config import PLANNER_GROUPS
 from .errors import FootprintPlannerError
 from .footprint import Footprint, FootPose, Stance
-from .node_util import (ThrottledLogger, quaternion_from_yaw, seconds_to_stamp, spin_node,
-                        stamp_to_seconds, yaw_from_quaternion)
+from .node_util import (ParameterGroups, ThrottledLogger, quaternion_from_yaw,
+                        seconds_to_stamp, spin_node, stamp_to_seconds, yaw_from_quaternion)
 from .planner import FootprintPlanner
 
 NODE_NAME = "footprint_planner_node"
@@ -37,14 +36,12 @@ class FootprintPlannerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        for name, default in group_defaults(PLANNER_GROUPS).items():
-            self.declare_parameter(name, default)
-        groups = self._build(self._current_values())
+        self.params = ParameterGroups(self, PLANNER_GROUPS, self._apply_parameters)
+        groups = self.params.build()
         self.settings = groups[""]
         self.planner = FootprintPlanner(groups["step_limits"], groups["timing"],
                                         groups["command"])
         self.log = ThrottledLogger(self.get_logger(), self.settings.log_throttle)
-        self.add_on_set_parameters_callback(self._on_parameters)
 
         self._twist = (0.0, 0.0, 0.0)
         self._twist_time = None          # sim time [s] of the last /cmd_vel
@@ -61,26 +58,11 @@ class FootprintPlannerNode(Node):
 
     # -- parameters -------------------------------------------------------------------------
 
-    def _current_values(self):
-        return {name: self.get_parameter(name).value for name in group_defaults(PLANNER_GROUPS)}
-
-    @staticmethod
-    def _build(values):
-        return {prefix: build_group(cls, prefix, values) for prefix, cls in PLANNER_GROUPS.items()}
-
-    def _on_parameters(self, params):
-        values = self._current_values()
-        for p in params:
-            if p.name in values:
-                values[p.name] = p.value
-        try:
-            groups = self._build(values)
-            self.planner.reconfigure(groups["step_limits"], groups["timing"], groups["command"])
-        except (FootprintPlannerError, TypeError, ValueError) as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
+    def _apply_parameters(self, groups):
+        """A validated parameter change (raises InvalidParameter to refuse it)."""
+        self.planner.reconfigure(groups["step_limits"], groups["timing"], groups["command"])
         self.settings = groups[""]
         self.log.throttle.period = self.settings.log_throttle
-        return SetParametersResult(successful=True)
 
     # -- inputs -----------------------------------------------------------------------------
 

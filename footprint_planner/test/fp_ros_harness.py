@@ -21,14 +21,14 @@ def private_domain():
     return (int(os.environ.get("ROS_DOMAIN_ID", "1")) + DOMAIN_OFFSET) % 100 + 1
 
 
-def start_process(module, domain, *ros_args):
+def start_process(module, domain, *ros_args, stdin=subprocess.DEVNULL):
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
                PYTHONUNBUFFERED="1")
     cmd = [sys.executable, "-m", module]
     if ros_args:
         cmd += ["--ros-args", *ros_args]
     return subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            stdin=subprocess.DEVNULL, start_new_session=True)
+                            stdin=stdin, start_new_session=True)
 
 
 def stop_process(proc, sig=signal.SIGINT, timeout=10.0):

@@ -6,12 +6,24 @@ from footprint_planner.config import (PLANNER_GROUPS, build_group, config_path, 
                                       load_node_parameters)
 from footprint_planner.errors import InvalidParameter
 from footprint_planner.limits import StepLimits
+from footprint_planner.teleop_joy import JoyLimits, JoyMapping
+from footprint_planner.teleop_keys import KeyboardSettings
 
 
 def test_fp_yaml_matches_code_defaults():
     values = load_node_parameters(config_path("footprint_planner.yaml"), "footprint_planner_node")
     assert values.pop("use_sim_time") is True
     assert values == pytest.approx(group_defaults(PLANNER_GROUPS))
+
+
+@pytest.mark.parametrize("yaml_name,node_name,groups", [
+    ("teleop_keyboard.yaml", "teleop_keyboard", {"": KeyboardSettings}),
+    ("joy_teleop.yaml", "joy_teleop", {"mapping": JoyMapping, "limits": JoyLimits}),
+])
+def test_fp_teleop_yaml_matches_code_defaults(yaml_name, node_name, groups):
+    values = load_node_parameters(config_path(yaml_name), node_name)
+    assert values.pop("use_sim_time") is False
+    assert values == pytest.approx(group_defaults(groups))
 
 
 def test_fp_build_group():

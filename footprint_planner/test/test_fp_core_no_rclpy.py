@@ -6,7 +6,8 @@ import sys
 CORE = ["footprint_planner", "footprint_planner.planner", "footprint_planner.limits",
         "footprint_planner.command", "footprint_planner.footprint", "footprint_planner.timing",
         "footprint_planner.geometry", "footprint_planner.errors", "footprint_planner.config",
-        "footprint_planner.throttle"]
+        "footprint_planner.throttle", "footprint_planner.teleop_keys",
+        "footprint_planner.teleop_joy"]
 
 
 def test_fp_core_does_not_import_rclpy():
