@@ -38,7 +38,7 @@ def _bench_backend(seconds):
     return out
 
 
-def _bench_node(seconds, mode, state_rate):
+def _bench_node(seconds, mode, state_rate, preload=False):
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
@@ -52,6 +52,13 @@ def _bench_node(seconds, mode, state_rate):
         ex = SingleThreadedExecutor()
         ex.add_node(node)
         target = int(seconds / node._dt)
+        if preload:  # lockstep with every reference already buffered: as fast as it goes
+            import h7_description as hd
+            import numpy as np
+
+            q = np.tile(hd.reset_pose_array(), (target + 1, 1))
+            node._buffer.insert(node._dt, hd.JOINT_NAMES, node._dt * np.arange(target + 1), q,
+                                now_tick=0)
         t0 = time.perf_counter()
         node.spin_loop(ex, until=lambda: node._backend.ticks >= target)
         wall = time.perf_counter() - t0
@@ -76,6 +83,7 @@ def main(argv=None):
     # Node before any reference chunk = paced at real time; realtime mode likewise.
     res["node_realtime_200hz"] = _bench_node(args.seconds, "realtime", 200.0)
     res["node_realtime_1khz"] = _bench_node(args.seconds, "realtime", 1000.0)
+    res["node_lockstep_buffered_200hz"] = _bench_node(args.seconds, "lockstep", 200.0, True)
     print(json.dumps(res, indent=2))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as f:

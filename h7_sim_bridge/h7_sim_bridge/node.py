@@ -274,7 +274,7 @@ class SimBridgeNode(Node):
 
     def spin_loop(self, executor, until=None):
         """Run the wall-time loop until shutdown (or until ``until()`` is true)."""
-        while rclpy.ok() and not self._stop and (until is None or not until()):
+        while self.context.ok() and not self._stop and (until is None or not until()):
             # Callbacks between ticks: every spin_every_ticks (a spin costs ~0.3 ms; chunks
             # arrive tens of ticks ahead), and whenever the loop waits below.
             if self._backend.ticks % self._spin_every == 0:
