@@ -4,8 +4,11 @@
 
 # Known reset pose from the shared H7 notes: hip pitch -17.54 deg, knee 42.976 deg,
 # ankle pitch -25.435 deg (the three sum to zero: soles flat), hips 0.643 m above the soles.
-# Joints not listed are at zero (arms hanging, neck straight, fingers open).
+# Joints not listed are at zero (arms hanging, neck straight, fingers open), except the third
+# finger joints, whose range (-90..-2 deg) does not include zero: they rest at its open end.
 reset_pose:
+  l_finger3: -0.0349065850
+  r_finger3: -0.0349065850
   l_hip_pitch: -0.3061307
   l_knee_pitch: 0.7500761
   l_ankle_pitch: -0.4439268

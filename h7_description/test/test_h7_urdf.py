@@ -100,3 +100,9 @@ def test_describe_prints_the_mapping(capsys):
     assert describe.main(["--markdown"]) == 0
     out = capsys.readouterr().out
     assert "| l_hip_yaw | lleg-crotch-y |" in out
+
+
+def test_reset_pose_is_inside_the_joint_ranges():
+    lower, upper, _, _ = h7.joint_limit_arrays()
+    q = h7.reset_pose_array()
+    assert np.all(q >= lower) and np.all(q <= upper)
