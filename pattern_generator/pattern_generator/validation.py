@@ -107,8 +107,10 @@ class ValidationResult:
 
     timing: seconds spent per check (keys of CHECKS that ran, plus 'total').
     min_distance [m], min_distance_pair ('left/right'), min_distance_time [s]: the closest
-    approach of the checked leg pairs (inf / '' / nan when not checked); fcl_calls: exact
-    fcl distance calls made.
+    approach of the checked leg pairs (inf / '' / nan when not checked); min_distance_exact:
+    False when it is the conservative bound of a box pair (only possible above margin +
+    slack, e.g. 0.0377 m for the soles side by side, whose true gap is 0.041 m); fcl_calls:
+    exact fcl distance calls made.
     """
 
     ok: bool
@@ -118,6 +120,7 @@ class ValidationResult:
     min_distance_pair: str = ""
     min_distance_time: float = float("nan")
     fcl_calls: int = 0
+    min_distance_exact: bool = True
 
     @property
     def first(self):
@@ -222,7 +225,7 @@ def validate(traj, margins=ValidationMargins(), collision_checker=None):
                             "joint_velocity")
     timing["joint_velocity"] = _time.perf_counter() - tic
 
-    min_d, min_pair, min_t, calls = float("inf"), "", float("nan"), 0
+    min_d, min_pair, min_t, calls, exact = float("inf"), "", float("nan"), 0, True
     if margins.check_collision:
         tic = _time.perf_counter()
         checker = collision_checker or default_checker(margins.collision_distance,
@@ -235,6 +238,7 @@ def validate(traj, margins=ValidationMargins(), collision_checker=None):
             calls = rep.fcl_calls
             k, p = rep.min_entry()
             min_d, min_pair, min_t = rep.min_distance, rep.min_pair, float(t[keep[k]])
+            exact = bool(rep.exact[k, p])
             excess = margins.collision_distance - rep.distance
             names = ["/".join(pair) for pair in rep.pairs]
             failures += _per_column(excess, t[keep], names, "self_collision")
@@ -243,7 +247,7 @@ def validate(traj, margins=ValidationMargins(), collision_checker=None):
     failures.sort(key=lambda f: (f.time, CHECKS.index(f.check), -f.amount))
     timing["total"] = _time.perf_counter() - t_all
     result = ValidationResult(not failures, tuple(failures), timing, min_d, min_pair, min_t,
-                              calls)
+                              calls, exact)
     if failures:
         f = failures[0]
         _log.debug("trajectory failed %d checks, first %s at t=%.3f s by %.4g (%s)",

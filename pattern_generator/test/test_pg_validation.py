@@ -45,7 +45,7 @@ def test_connected_forward_walk_passes(walk):
     assert result.ok and result.failures == () and result.first is None
     assert result.fcl_calls == 0
     # Feet side by side: the bound of the foot plates (0.041 m true gap, 0.0377 bound).
-    assert 0.03 < result.min_distance < 0.045
+    assert 0.03 < result.min_distance < 0.045 and not result.min_distance_exact
     assert result.min_distance_pair in {"/".join(p) for p in PAIRS}
     assert walk.t[0] <= result.min_distance_time <= walk.t[-1]
     assert set(result.timing) == {"ik", "finite", "joint_range", "joint_velocity",
@@ -163,6 +163,7 @@ def test_foot_through_the_other_leg(walk):
         # Penetration depths: exact for capsule pairs, fcl's EPA estimate (~1e-6 m) in ref.
         assert x.amount == pytest.approx(m - ref[:, p].min(), abs=1e-5)
     assert result.min_distance == pytest.approx(ref.min(), abs=1e-5) and ref.min() < 0
+    assert result.min_distance_exact
     assert max(x.amount for x in result.failures) > m         # the legs interpenetrate
     assert result.fcl_calls > 0
     with pytest.raises(ValidationFailed) as err:
