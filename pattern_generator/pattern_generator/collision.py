@@ -42,8 +42,8 @@ segment-segment distance minus the radii). For capsule pairs that is exact; a bo
 by its bounding capsule along the box's x axis (forward, so that the two legs, which face each
 other along y, see a lateral inflation of only (sqrt(w^2 + h^2) - w) / 2, 1.6 mm for the foot
 plates), which gives a lower bound. ``fcl.distance`` is called only on the entries whose
-bound is below margin + slack (its signed variant gives the depth of a penetration), so a 640-sample trajectory costs a few numpy passes and,
-in normal walking, no fcl call at all.
+bound is below margin + slack (its signed variant gives the depth of a penetration), so a
+640-sample trajectory costs a few numpy passes and, in normal walking, no fcl call at all.
 """
 
 import functools
@@ -306,8 +306,8 @@ class LegCollisionChecker:
         return fcl.Transform(rot @ self._shape_rot[li], pos + rot @ self._shape_origin[li])
 
     def fcl_distance(self, pair, pos, rot):
-        """fcl distance [m] (negative: penetration depth) of pair index ``pair`` at one sample (pos (L, 3), rot
-        (L, 3, 3))."""
+        """fcl distance [m] (negative: penetration depth) of pair index ``pair`` at one sample
+        (pos (L, 3), rot (L, 3, 3))."""
         i, j = self._ia[pair], self._ib[pair]
         oa, ob = self._objects[i], self._objects[j]
         oa.setTransform(self._transform(i, pos[i], rot[i]))
