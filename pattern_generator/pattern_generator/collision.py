@@ -25,8 +25,8 @@ fixed in base_link; test_pg_collision.py recomputes every number below):
   outward (toes out) by more than 0.86 rad each; with |yaw| <= 0.6 rad it is >= 0.0296 m.
 * The other 22 pairs (hip_yaw vs the other leg's shank, ankle, foot, toe: 8; hip_roll vs
   the other thigh, shank, ankle, foot, toe: 10; thigh vs the other foot and toe: 4) only
-  come close when a checked pair is closer. Study (random walking-like poses, 10^6 of
-  them: torso roll +-0.1 rad and pitch +-0.3 rad, each hip 0.40-0.60 m above its ankle,
+  come close when a checked pair is closer. Study (random walking-like poses, 10^6 drawn,
+  ~40 % feasible: torso roll +-0.1 rad, pitch +-0.3 rad, each hip 0.40-0.60 m above its ankle,
   each sole flat, up to 0.1 m off the ground, +-0.3 m fore-aft, from 0.10 m outward to
   0.25 m inward of its hip, yawed +-0.6 rad; IK solvable and every leg joint in range):
   over the poses whose 23 checked pairs are >= d apart, every removed pair is >= 0.025 m
