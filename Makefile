@@ -24,7 +24,7 @@ test: $(STAMP)
 	$(PY) -m pytest
 
 demo: $(STAMP)
-	$(PY) -m h7_sim_bridge.standing_demo --out out/demo
+	$(PY) -m h7_sim_bridge.walking_demo --out out/demo
 
 bench: $(STAMP)
 	$(PY) bench/run_all.py --out out/bench

@@ -120,7 +120,8 @@ class SimBridgeNode(Node):
         self._pub_zmp = self.create_publisher(PointStamped, "/zmp/measured", 10)
         self._pub_odom = self.create_publisher(Odometry, "/odom", 10)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(JointTrajectory, "/joint_commands", self._on_commands, 10)
+        # Deep enough for a burst of re-sent chunks (the manager keeps about 3 in flight).
+        self.create_subscription(JointTrajectory, "/joint_commands", self._on_commands, 50)
         self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, 10)
 
         self._last_refs = None

@@ -18,7 +18,9 @@ Contract (docs/interfaces.md, ``/joint_commands``):
   |dq| > ``max_abs_velocity``) is rejected whole (InvalidReference) and the buffer is unchanged.
 - Without velocities the feed-forward velocity is the finite difference of the positions.
 - A gap between the buffered references and a later chunk is filled by holding the last
-  reference (reported as ``gap_ticks``).
+  reference (reported as ``gap_ticks``); after the first chunk, ``covers`` is False for those
+  ticks, so a lockstep simulator waits for their real references instead of stepping through
+  a frozen pose.
 """
 
 import math
@@ -75,6 +77,9 @@ class ReferenceBuffer:
         self._start = 0  # tick of row 0
         self._q = np.zeros((0, n))
         self._dq = np.zeros((0, n))
+        # False for rows that fill a gap by holding: lockstep does not step into them, it
+        # waits for their real references (the manager re-sends after a stall).
+        self._real = np.zeros(0, dtype=bool)
         self.chunks_received = 0
 
     # ------------------------------------------------------------------ queries
@@ -89,8 +94,9 @@ class ReferenceBuffer:
         return self._start + len(self._q) - 1 if len(self._q) else None
 
     def covers(self, tick):
-        """True when tick ``tick`` has a buffered reference."""
-        return len(self._q) > 0 and self._start <= tick <= self._start + len(self._q) - 1
+        """True when tick ``tick`` has a buffered reference (not one that fills a gap)."""
+        return (len(self._q) > 0 and self._start <= tick <= self._start + len(self._q) - 1
+                and bool(self._real[tick - self._start]))
 
     def reference(self, tick):
         """(positions, velocities), (n,) each, for tick ``tick``; the last reference (with zero
@@ -109,6 +115,7 @@ class ReferenceBuffer:
             self._held = (self._q[drop - 1].copy(), np.zeros(len(self.joint_names)))
             self._q = self._q[drop:]
             self._dq = self._dq[drop:]
+            self._real = self._real[drop:]
         self._start = max(self._start, tick)
 
     # ------------------------------------------------------------------ insert
@@ -225,6 +232,11 @@ class ReferenceBuffer:
         gap_q = np.tile(last_q, (max(gap, 0), 1))
         self._q = np.concatenate([keep_q, gap_q, rows_q])
         self._dq = np.concatenate([keep_dq, np.zeros_like(gap_q), rows_dq])
+        # Before the first chunk ever, holding the pose is what the simulator was doing anyway;
+        # later, a gap means lost or late references: lockstep waits for them.
+        gap_real = np.full(max(gap, 0), not self.ever_received, dtype=bool)
+        self._real = np.concatenate([self._real[:keep], gap_real,
+                                     np.ones(len(rows_q), dtype=bool)])
         self.chunks_received += 1
         return ChunkResult(first_tick=int(grid[0]), last_tick=int(grid[-1]),
                            dropped_past=dropped, gap_ticks=max(gap, 0), unknown_joints=unknown)

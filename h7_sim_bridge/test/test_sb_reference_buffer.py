@@ -114,3 +114,23 @@ def test_far_future_rejected():
         b.insert(5.0, *_chunk(5, 0.3), now_tick=0)
     with pytest.raises(InvalidReference, match="not finite"):
         b.insert(float("nan"), *_chunk(5, 0.3), now_tick=0)
+
+
+def test_gap_after_the_first_chunk_is_not_covered():
+    import h7_description as hd
+    from h7_sim_bridge.reference_buffer import ReferenceBuffer
+
+    buf = ReferenceBuffer(0.001)
+    names = list(hd.JOINT_NAMES)
+    q = np.tile(hd.reset_pose_array(), (10, 1))
+    t = 0.001 * np.arange(10)
+    buf.insert(0.001, names, t, q, np.zeros_like(q), now_tick=0)
+    assert buf.covers(10)
+    # Ticks 11..19 are lost; the next chunk starts at tick 20.
+    buf.insert(0.020, names, t, q, np.zeros_like(q), now_tick=5)
+    assert not buf.covers(11) and not buf.covers(19)
+    assert buf.covers(20) and buf.covers(29)
+    # Re-sending from the lost ticks on makes them covered (and, as every later chunk,
+    # replaces what was buffered from its first point on).
+    buf.insert(0.011, names, t[:9], q[:9], np.zeros_like(q[:9]), now_tick=10)
+    assert buf.covers(11) and buf.covers(19) and not buf.covers(20)

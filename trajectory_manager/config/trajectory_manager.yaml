@@ -42,6 +42,12 @@ trajectory_manager:
     lookahead: 0.05
     # [s] length of one /joint_commands message (20 points at 1 kHz).
     chunk_duration: 0.02
+    # Lockstep simulators: no reference at or after an open request's t2 is sent until it is
+    # answered (or generation_wait_timeout [s, wall] passed), so simulated time waits for the
+    # generator and the 250 ms budget holds in simulated time on any machine. Set false with a
+    # real-time simulator.
+    wait_for_generation: true
+    generation_wait_timeout: 2.0
 
     # --- publishing and input limits ---
     # [s, sim time] /walking/executed period (<= 100 Hz).

@@ -99,6 +99,7 @@ class TrajectoryManagerNode(Node):
         self.manager_params, self.pub_params = from_flat(self._param_values())
         self.manager = TrajectoryManager(self.manager_params)
         self.streamer = ChunkStreamer(self.manager_params.stream)
+        self._request_wall = {}  # round(t2 us) -> wall time the request went out
         self.stats = TickStats()
         self._sim_now = None
         self._last_executed = -math.inf
@@ -307,6 +308,19 @@ class TrajectoryManagerNode(Node):
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
 
+    def _hold_at(self, wall):
+        """With wait_for_generation: the earliest t2 of the requests still open and issued
+        less than generation_wait_timeout ago (wall), where streaming pauses; else None."""
+        p = self.manager_params.stream
+        if not p.wait_for_generation:
+            return None
+        open_t2 = {round(r.t2 * 1e6): r.t2 for r in self.manager.scheduler.open_requests()}
+        for key in [k for k in self._request_wall if k not in open_t2]:
+            del self._request_wall[key]
+        waiting = [t2 for key, t2 in open_t2.items()
+                   if wall - self._request_wall.get(key, wall) < p.generation_wait_timeout]
+        return min(waiting) if waiting else None
+
     def _purge_unpaired(self, now):
         """Half answers whose other half did not come within pairing_grace after their start
         (or their own arrival, if later) are late; forget dropped keys after the grace too."""
@@ -333,11 +347,12 @@ class TrajectoryManagerNode(Node):
         now = self._now()
         wall = time.monotonic()
         for req in self.manager.update(now, wall):
+            self._request_wall[round(req.t2 * 1e6)] = wall
             self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
             self.get_logger().info(f"generation request for t2 = {req.t2:.3f} s "
                                    f"(continues {req.connected_to or 'standing'!r})")
         self._purge_unpaired(now)
-        for window in self.streamer.due(now):
+        for window in self.streamer.due(now, self._hold_at(wall)):
             t0 = time.perf_counter()
             chunk = self.manager.reference_chunk(window.t_from, window.n_ticks)
             self.pub_commands.publish(self._chunk_msg(chunk))

@@ -95,14 +95,23 @@ class StreamParams:
     lookahead [s]: references are sent this far ahead of simulated time; a stall of the
         manager shorter than this cannot starve the simulator.
     chunk_duration [s]: length of one /joint_commands message.
+    wait_for_generation: with a lockstep simulator, stream no reference at or after an open
+        request's t2 until it is answered (or ``generation_wait_timeout`` [s, wall time] has
+        passed since it was issued), so that simulated time waits for the generator: the
+        generation budget then holds in simulated time whatever the machine's load, and runs
+        are deterministic. Must be false with a real-time simulator (which would freeze the
+        last reference).
     """
 
     tick: float = 0.001
     lookahead: float = 0.05
     chunk_duration: float = 0.02
+    wait_for_generation: bool = True
+    generation_wait_timeout: float = 2.0
 
     def validate(self):
-        _require_positive(self, "tick", "lookahead", "chunk_duration")
+        _require_positive(self, "tick", "lookahead", "chunk_duration",
+                          "generation_wait_timeout")
         if self.chunk_duration < self.tick:
             raise InvalidParameter("chunk_duration", self.chunk_duration,
                                    f">= tick ({self.tick} s)")

@@ -37,8 +37,9 @@ class ChunkStreamer:
     def _tick_at_or_after(self, t):
         return int(math.ceil(t / self.params.tick - 1e-6))
 
-    def due(self, now):
-        """Chunk windows to send at sim time ``now`` [s] so the buffer reaches now + lookahead."""
+    def due(self, now, hold_at=None):
+        """Chunk windows to send at sim time ``now`` [s] so the buffer reaches now + lookahead,
+        but no reference at or after ``hold_at`` [s] (None: no hold)."""
         p = self.params
         now_tick = self._tick_at_or_after(now)
         if self._next_tick is None:
@@ -47,11 +48,16 @@ class ChunkStreamer:
             self.starved += 1
             self._next_tick = now_tick
         target = self._tick_at_or_after(now + p.lookahead)
+        hold = None if hold_at is None else self._tick_at_or_after(hold_at)
         n = p.ticks_per_chunk
         windows = []
         while self._next_tick < target:
-            windows.append(ChunkWindow(self._next_tick * p.tick, n))
-            self._next_tick += n
+            # Whole chunks, except the one that ends at a hold.
+            k = n if hold is None else min(n, hold - self._next_tick)
+            if k <= 0:
+                break
+            windows.append(ChunkWindow(self._next_tick * p.tick, k))
+            self._next_tick += k
         return windows
 
     def rewind(self, t, now):

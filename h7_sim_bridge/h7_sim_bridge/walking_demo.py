@@ -1,0 +1,426 @@
+"""The walking demo (``make demo``): the simulated H7 under scripted teleop, headless.
+
+    python -m h7_sim_bridge.walking_demo --out out/demo [--gui] [--no-record] [--short]
+
+Starts the sim bridge (lockstep), trajectory manager, pattern generator, footprint planner and
+the MCAP recorder as separate processes on a private ROS_DOMAIN_ID, plays a teleop script on
+/cmd_vel and /walking/step_cycle (stand, walk forward, speed up, turn left, side-step right,
+walk backward, step cycles 0.8 s and 1.4 s, stop), watches the robot and writes
+``summary.json``, the bag ``walk.mcap`` and its plots into the output folder.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, Twist, WrenchStamped
+from nav_msgs.msg import Odometry, Path
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+
+#: Standing height drop and tilt that count as a fall (the project's definition) [m, rad].
+FALL_DROP = 0.15
+FALL_TILT = math.radians(20.0)
+#: A sole carries the robot when its vertical force exceeds this [N]; it has left the ground
+#: when the force falls below LIFT_FORCE (hysteresis: double-support load sharing jitters).
+CONTACT_FORCE = 50.0
+LIFT_FORCE = 5.0
+
+
+@dataclass(frozen=True)
+class Segment:
+    """Hold a command for ``duration`` [s] of simulated time."""
+
+    duration: float
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+    step_cycle: float = 1.0
+    label: str = ""
+
+
+FULL_SCENARIO = (
+    Segment(2.0, label="stand"),
+    Segment(8.0, 0.12, label="forward"),
+    Segment(6.0, 0.22, label="faster"),
+    Segment(8.0, 0.08, 0.0, 0.25, label="turn left"),
+    Segment(6.0, 0.0, -0.06, label="side-step right"),
+    Segment(6.0, -0.08, label="backward"),
+    Segment(6.0, 0.12, step_cycle=0.8, label="cycle 0.8 s"),
+    Segment(8.0, 0.12, step_cycle=1.4, label="cycle 1.4 s"),
+    Segment(6.0, label="stop"),
+)
+
+SHORT_SCENARIO = (
+    Segment(1.0, label="stand"),
+    Segment(4.0, 0.12, label="forward"),
+    Segment(4.0, 0.08, 0.0, 0.25, label="turn left"),
+    Segment(3.0, 0.15, label="faster"),
+    Segment(4.5, label="stop"),
+)
+
+
+def command_at(scenario, t):
+    """The Segment in force at scenario time ``t`` [s] (the last one after the end)."""
+    acc = 0.0
+    for seg in scenario:
+        acc += seg.duration
+        if t < acc:
+            return seg
+    return scenario[-1]
+
+
+def _yaw(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _tilt(q):
+    # Angle between the base z axis and the world z axis.
+    zz = 1.0 - 2.0 * (q.x * q.x + q.y * q.y)
+    return math.acos(max(-1.0, min(1.0, zz)))
+
+
+class Monitor(Node):
+    """Plays the teleop script and records what the demo summary needs (sim time)."""
+
+    def __init__(self, scenario):
+        super().__init__("walking_demo", parameter_overrides=[
+            Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        self.scenario = scenario
+        self.t0 = None                 # sim time the script started
+        self.now = 0.0
+        self.odom = []                 # (t, x, y, z, yaw, tilt)
+        self.fell = False
+        self.fall_reasons = []
+        self.zmp_meas = []             # (t, x, y)
+        self.zmp_des = []
+        self.contacts = {"l": [], "r": []}   # (t, fz, cop_x, cop_y) in the sole frame
+        self.accepted, self.rejected = 0, {}
+        self.jumps = []                # (position, velocity) at each accepted splice
+        self.generation = []           # generation stats per accepted trajectory
+        self.footprint_times = []      # sim time of every /walking/footprints
+        self.command_changes = []      # sim time of every command change
+        self.last_cmd = None
+        self.executed = []
+        self.root_paths = {}           # start time ns -> (end x, y, yaw) of the planned root
+        self.accepted_starts = []      # start time ns of every accepted trajectory
+        self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
+        self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
+        be = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.create_subscription(Clock, "/clock", self._on_clock, be)
+        self.create_subscription(Odometry, "/odom", self._on_odom, 50)
+        self.create_subscription(PointStamped, "/zmp/measured", self._on_zmp_meas, 50)
+        self.create_subscription(PointStamped, "/zmp/desired", self._on_zmp_des, 50)
+        self.create_subscription(WrenchStamped, "/l_sole/wrench", lambda m: self._on_wrench(
+            "l", m), 50)
+        self.create_subscription(WrenchStamped, "/r_sole/wrench", lambda m: self._on_wrench(
+            "r", m), 50)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        self.create_subscription(Path, "/walking/footprints", self._on_footprints, 10)
+        self.create_subscription(JointState, "/walking/executed", self._on_executed, 50)
+        self.create_subscription(Path, "/walking/root_trajectory", self._on_root_path, 10)
+        self.create_timer(0.05, self._on_timer)
+
+    def _t(self, stamp):
+        return stamp.sec + stamp.nanosec * 1e-9
+
+    def _on_clock(self, msg):
+        self.now = self._t(msg.clock)
+
+    def _on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.odom.append((self._t(msg.header.stamp), p.x, p.y, p.z, _yaw(q), _tilt(q)))
+
+    def _on_zmp_meas(self, msg):
+        self.zmp_meas.append((self._t(msg.header.stamp), msg.point.x, msg.point.y))
+
+    def _on_zmp_des(self, msg):
+        self.zmp_des.append((self._t(msg.header.stamp), msg.point.x, msg.point.y))
+
+    def _on_wrench(self, side, msg):
+        f, tq = msg.wrench.force, msg.wrench.torque
+        fz = f.z
+        cop = (-tq.y / fz, tq.x / fz) if fz > 1.0 else (0.0, 0.0)
+        self.contacts[side].append((self._t(msg.header.stamp), fz, cop[0], cop[1]))
+
+    def _on_diag(self, msg):
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            if st.name == "h7_sim_bridge: fall" and st.level == 2:
+                self.fell = True
+                self.fall_reasons.append(st.message)
+            elif st.name == "trajectory_manager: accepted":
+                self.accepted += 1
+                try:
+                    self.accepted_starts.append(int(round(float(values["start_time"]) * 1e9)))
+                except (KeyError, ValueError):
+                    pass
+                try:
+                    self.jumps.append((float(values.get("position_jump_rad", "nan")),
+                                       float(values.get("velocity_jump_rad_s", "nan"))))
+                except ValueError:
+                    pass
+            elif st.name in ("trajectory_manager: rejected", "trajectory_manager: refused",
+                             "trajectory_manager: missing"):
+                reason = values.get("reason", st.name.split(": ")[1])
+                if reason == "refused_by_generator":
+                    reason += ":" + values.get("detail", "")[:40]
+                self.rejected[reason] = self.rejected.get(reason, 0) + 1
+            elif st.name == "pattern_generator: generation":
+                try:
+                    self.generation.append({k: float(values[k]) for k in (
+                        "generation_time_s", "validation_time_s", "zmp_error_mean_mm",
+                        "zmp_error_max_mm", "iterations")})
+                except (KeyError, ValueError):
+                    pass
+
+    def _on_footprints(self, msg):
+        self.footprint_times.append(self._t(msg.header.stamp))
+
+    def _on_root_path(self, msg):
+        if msg.poses:
+            end = msg.poses[-1].pose
+            key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+            self.root_paths[key] = (end.position.x, end.position.y, _yaw(end.orientation))
+
+    def planned_end(self):
+        """Planned final root (x, y, yaw) of the last accepted trajectory, or None."""
+        for key in reversed(self.accepted_starts):
+            for k, v in self.root_paths.items():
+                if abs(k - key) < 2000:
+                    return v
+        return None
+
+    def _on_executed(self, msg):
+        if len(msg.position) == 36:
+            self.executed.append((self._t(msg.header.stamp), np.array(msg.position),
+                                  np.array(msg.velocity) if len(msg.velocity) == 36 else None))
+
+    def _on_timer(self):
+        if self.now <= 0.0:
+            return
+        if self.t0 is None:
+            self.t0 = self.now
+        seg = command_at(self.scenario, self.now - self.t0)
+        cmd = (seg.vx, seg.vy, seg.wz, seg.step_cycle)
+        if cmd != self.last_cmd:
+            self.last_cmd = cmd
+            self.command_changes.append(self.now)
+            self.get_logger().info(f"t={self.now - self.t0:.1f} s: {seg.label} {cmd}")
+        tw = Twist()
+        tw.linear.x, tw.linear.y, tw.angular.z = seg.vx, seg.vy, seg.wz
+        self.cmd_pub.publish(tw)
+        self.cycle_pub.publish(Float64(data=seg.step_cycle))
+
+    @property
+    def script_time(self):
+        return 0.0 if self.t0 is None else self.now - self.t0
+
+
+def _steps_walked(contacts):
+    """Lift-offs of either foot (contact -> no contact transitions) = steps taken."""
+    steps = 0
+    for side in ("l", "r"):
+        loaded = True
+        for c in contacts[side]:
+            if loaded and c[1] < LIFT_FORCE:
+                loaded = False
+                steps += 1
+            elif not loaded and c[1] > CONTACT_FORCE:
+                loaded = True
+    return steps
+
+
+def summarize(mon, wall_s, sim_s, sole_length, sole_width):
+    """The demo summary (dict) from what the monitor saw."""
+    od = np.array(mon.odom) if mon.odom else np.zeros((0, 6))
+    out = {"sim_time_s": sim_s, "wall_time_s": wall_s,
+           "real_time_factor": sim_s / wall_s if wall_s > 0 else None}
+    if od.shape[0]:
+        z0 = od[0, 3]
+        drop = float(z0 - od[:, 3].min())
+        tilt = float(od[:, 5].max())
+        fell = mon.fell or drop > FALL_DROP or tilt > FALL_TILT
+        yaw = np.unwrap(od[:, 4])
+        out.update({
+            "fell": bool(fell), "fall_reasons": mon.fall_reasons,
+            "max_root_drop_m": drop, "max_tilt_deg": math.degrees(tilt),
+            "start_xy": od[0, 1:3].tolist(), "end_xy": od[-1, 1:3].tolist(),
+            "distance_m": float(np.linalg.norm(od[-1, 1:3] - od[0, 1:3])),
+            "path_length_m": float(np.linalg.norm(np.diff(od[:, 1:3], axis=0), axis=1).sum()),
+            "yaw_rad": float(yaw[-1] - yaw[0]),
+        })
+    else:
+        out.update({"fell": True, "fall_reasons": ["no /odom received"]})
+    out["steps_walked"] = _steps_walked(mon.contacts)
+    planned = mon.planned_end()
+    if planned is not None and od.shape[0]:
+        # What the accepted trajectories planned, against what the simulated robot did.
+        p_disp = np.array(planned[:2]) - od[0, 1:3]
+        a_disp = od[-1, 1:3] - od[0, 1:3]
+        out["planned_distance_m"] = float(np.linalg.norm(p_disp))
+        out["planned_yaw_rad"] = float(planned[2] - od[0, 4])
+        out["displacement_error_m"] = float(np.linalg.norm(a_disp - p_disp))
+        out["displacement_error_ratio"] = (float(np.linalg.norm(a_disp - p_disp)
+                                                 / np.linalg.norm(p_disp))
+                                           if np.linalg.norm(p_disp) > 1e-6 else None)
+        dyaw = (out["yaw_rad"] - out["planned_yaw_rad"] + math.pi) % (2 * math.pi) - math.pi
+        out["yaw_error_deg"] = math.degrees(abs(dyaw))
+    out["updates_accepted"] = mon.accepted
+    out["updates_rejected"] = dict(mon.rejected)
+    if mon.generation:
+        g = mon.generation
+        out["generation_time_ms_max"] = max(x["generation_time_s"] for x in g) * 1e3
+        out["generation_time_ms_median"] = float(np.median([x["generation_time_s"] for x in g])
+                                                 * 1e3)
+        out["validation_time_ms_max"] = max(x["validation_time_s"] for x in g) * 1e3
+        out["generator_zmp_error_mean_mm_max"] = max(x["zmp_error_mean_mm"] for x in g)
+        out["generator_zmp_error_max_mm_max"] = max(x["zmp_error_max_mm"] for x in g)
+        out["generator_iterations_max"] = int(max(x["iterations"] for x in g))
+    if mon.jumps:
+        j = np.array(mon.jumps)
+        out["splice_position_jump_max_rad"] = float(np.nanmax(j[:, 0]))
+        out["splice_velocity_jump_max_rad_s"] = float(np.nanmax(j[:, 1]))
+    # Desired vs measured ZMP: the desired one (100 Hz) interpolated at the measured times.
+    if len(mon.zmp_des) > 2 and len(mon.zmp_meas) > 2:
+        d = np.array(mon.zmp_des)
+        m = np.array(mon.zmp_meas)
+        m = m[(m[:, 0] >= d[0, 0]) & (m[:, 0] <= d[-1, 0])]
+        if m.shape[0]:
+            dx = np.interp(m[:, 0], d[:, 0], d[:, 1]) - m[:, 1]
+            dy = np.interp(m[:, 0], d[:, 0], d[:, 2]) - m[:, 2]
+            out["zmp_desired_vs_measured_rms_mm"] = float(np.sqrt(np.mean(dx * dx + dy * dy))
+                                                          * 1e3)
+    # Single support: the measured ZMP is the loaded foot's centre of pressure; inside its
+    # sole rectangle?
+    inside, total = 0, 0
+    for side, other in (("l", "r"), ("r", "l")):
+        a = np.array(mon.contacts[side])
+        b = np.array(mon.contacts[other])
+        if a.shape[0] == 0 or b.shape[0] == 0:
+            continue
+        fz_other = np.interp(a[:, 0], b[:, 0], b[:, 1])
+        single = (a[:, 1] > CONTACT_FORCE) & (fz_other < 1.0)
+        total += int(single.sum())
+        inside += int(np.sum(single & (np.abs(a[:, 2]) <= sole_length / 2)
+                             & (np.abs(a[:, 3]) <= sole_width / 2)))
+    out["single_support_samples"] = total
+    out["zmp_inside_support_share"] = inside / total if total else None
+    # Latency from a command change to the first footprint plan made after it.
+    lat = []
+    fts = np.array(mon.footprint_times)
+    for tc in mon.command_changes[1:]:
+        later = fts[fts > tc] if fts.size else fts
+        if later.size:
+            lat.append(later[0] - tc)
+    if lat:
+        out["command_to_footprint_latency_s_median"] = float(np.median(lat))
+        out["command_to_footprint_latency_s_max"] = float(np.max(lat))
+    # Continuity of what the manager executed (100 Hz samples of the 1 kHz references).
+    if len(mon.executed) > 2:
+        q = np.array([e[1] for e in mon.executed])
+        out["executed_joint_step_max_rad"] = float(np.abs(np.diff(q, axis=0)).max())
+    return out
+
+
+def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, domain_id=None,
+        extra_params=None, timeout_factor=6.0, log=print):
+    """Run the system through ``scenario``; returns the summary dict (also written to
+    ``out_dir/summary.json``)."""
+    import h7_description as h7
+
+    os.makedirs(out_dir, exist_ok=True)
+    domain = domain_id if domain_id is not None else private_domain_id()
+    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    specs = []
+    for s in WALKING_NODES:
+        params = dict((extra_params or {}).get(s.name, {}))
+        if s.name == "h7_sim_bridge" and gui:
+            params["gui"] = True
+        specs.append(NodeSpec(s.name, s.module, s.package, s.config, params))
+    bag = os.path.join(out_dir, "walk.mcap")
+    if record:
+        if os.path.exists(bag):
+            os.remove(bag)
+        specs.append(NodeSpec("recorder", "trajectory_manager.recorder_node",
+                              "trajectory_manager", "recorder.yaml",
+                              {"output": os.path.abspath(bag)}))
+    duration = sum(s.duration for s in scenario)
+    group = NodeGroup(specs, domain, os.path.join(out_dir, "logs"))
+    rclpy.init()
+    mon = Monitor(scenario)
+    wall0 = time.monotonic()
+    sim0 = None
+    try:
+        group.start_all()
+        log(f"demo: {len(specs)} nodes on ROS_DOMAIN_ID={domain}, {duration:.0f} s of "
+            f"simulated walking")
+        deadline = wall0 + 60.0 + timeout_factor * duration
+        while time.monotonic() < deadline:
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            if sim0 is None and mon.now > 0:
+                sim0 = mon.now
+                wall0 = time.monotonic()
+            if mon.t0 is not None and mon.script_time >= duration:
+                break
+            dead = [n for n, a in group.alive().items() if not a]
+            if dead:
+                log(f"demo: node(s) exited early: {dead}")
+                break
+        wall = time.monotonic() - wall0
+        sim = (mon.now - sim0) if sim0 is not None else 0.0
+        g = h7.leg_geometry()
+        summary = summarize(mon, wall, sim, g.sole_length, g.sole_width)
+        summary["scenario"] = [s.__dict__ for s in scenario]
+        summary["nodes_alive_at_end"] = group.alive()
+    finally:
+        mon.destroy_node()
+        rclpy.try_shutdown()
+        codes = group.stop()
+    summary["exit_codes"] = codes
+    if record and os.path.exists(bag):
+        summary["bag"] = bag
+        try:
+            from trajectory_manager import bag as bagtool
+
+            bagtool.main(["plot", bag, "--out", os.path.join(out_dir, "plots")])
+            summary["plots"] = sorted(os.listdir(os.path.join(out_dir, "plots")))
+        except Exception as exc:  # noqa: BLE001 - plots are a convenience; keep the summary
+            summary["plots_error"] = repr(exc)
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2)
+    return summary
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="out/demo")
+    parser.add_argument("--gui", action="store_true", help="open the PyBullet window")
+    parser.add_argument("--no-record", action="store_true", help="do not record a bag")
+    parser.add_argument("--short", action="store_true", help="the short test scenario")
+    args = parser.parse_args(argv)
+    summary = run(SHORT_SCENARIO if args.short else FULL_SCENARIO, args.out,
+                  record=not args.no_record, gui=args.gui)
+    keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
+            "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
+            "generation_time_ms_max", "real_time_factor")
+    print(json.dumps({k: summary.get(k) for k in keys}))
+    return 1 if summary.get("fell", True) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

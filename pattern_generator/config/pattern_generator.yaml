@@ -1,0 +1,75 @@
+# Parameters of pattern_generator_node. SI units: m, s, rad, kg. Every value equals the default
+# in the code (GeneratorConfig in pattern_generator/config.py, ValidationMargins in
+# validation.py, NodeSettings in node.py); a test checks that they agree.
+pattern_generator:
+  ros__parameters:
+    use_sim_time: true
+
+    # Share of each step cycle in double support; MUST MATCH footprint_planner's
+    # timing.double_support_ratio.
+    double_support_share: 0.2
+    # Torso posture commands (/walking/torso_posture) are clamped to these magnitudes [rad].
+    max_torso_roll: 0.2
+    max_torso_pitch: 0.25
+    max_torso_yaw: 0.3
+    # Heaviest payload (/walking/payload) accepted [kg].
+    max_payload_mass: 3.0
+    # Trajectories kept to connect to.
+    history: 8
+    # At most one log line per kind of warning in this period [s].
+    log_throttle: 2.0
+    # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and
+    # fail validation on purpose. Off in normal use.
+    debug_publish_delay: 0.0
+    debug_force_invalid: false
+
+    generator:
+      # Sample step of the trajectory [s] (the paper: 50 ms on H7's 2002 CPU).
+      dt: 0.005
+      # Iteration cap of the ZMP correction (bounds the generation time) ...
+      max_iterations: 6
+      # ... which stops once the mean |desired - multibody ZMP| is below this [m].
+      zmp_tolerance: 0.0005
+      # Correction held at zero on the first 1 (paper) or 2 samples (position and velocity
+      # continuous at the connection; the end is then at rest with a free position).
+      boundary_fixed_samples: 2
+      # Swing foot apex [m] and the share of single support at each end spent moving only
+      # vertically (lift off and touch down flat).
+      swing_height: 0.04
+      swing_vertical_share: 0.15
+      # Nominal hip height above the ankle [m] and l0 = leg_length_ratio x stretched leg for
+      # the hip-height limit h <= sqrt(l0^2 - a^2) (Figure 4); MUST MATCH footprint_planner's
+      # step_limits.nominal_hip_height and leg_length_ratio.
+      hip_height: 0.54
+      leg_length_ratio: 0.97
+      # Width of the min/mean filters that keep the torso under that limit [s].
+      hip_height_window: 0.3
+      # Forward offset of the single-support desired ZMP from the sole centre [m].
+      zmp_offset_x: 0.0
+      # The stopping step: 1.2 s from mid double support to standing still (paper), with this
+      # single support and this time for the ZMP to move between the feet [s].
+      stopping_step_duration: 1.2
+      stopping_single_support: 0.5
+      stopping_zmp_transfer: 0.3
+      # Double support before the first step from standing [s].
+      start_double_support: 0.8
+      # Blend of torso height/posture and joints from the connection state [s].
+      transition_duration: 0.4
+      # Upper-body moves start this long after the connection and take this long [s].
+      upper_body_delay: 0.15
+      upper_body_move_duration: 1.0
+      # Torso posture changes start this long after the connection [s].
+      posture_delay: 0.15
+
+    validation:
+      # Every joint's range and speed is checked; the leg joints (which the generator computes
+      # and sensor feedback later modifies) with this margin inside their limits [rad] ...
+      joint_range_margin: 0.02
+      # ... joint speeds against this share of the velocity limits ...
+      joint_velocity_fraction: 0.9
+      # ... and the legs must stay this far apart [m] (python-fcl on the URDF capsules/boxes);
+      # pairs within collision_distance + collision_slack of it get the exact fcl distance.
+      collision_distance: 0.01
+      collision_slack: 0.01
+      # Off only for studies.
+      check_collision: true

@@ -1,0 +1,526 @@
+"""pattern_generator_node: generation requests -> validated 3-step trajectories (Figure 6).
+
+On /walking/generation_request (stamp = connection time t2, frame_id = the trajectory executing
+at t2) the node takes the state of that trajectory at t2 (or the standing state), asks the
+footprint planner for the footprints (/walking/plan_request -> /walking/footprints), generates
+and validates the trajectory and publishes it with its info, or publishes why it refused.
+Topics and message encodings: docs/interfaces.md. Parameters: config/pattern_generator.yaml.
+"""
+
+import math
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Duration, Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import InertiaStamped, PoseStamped, Vector3
+from nav_msgs.msg import Path
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from std_msgs.msg import Header, String
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+import h7_description as h7
+
+from .config import GeneratorConfig
+from .connection import connection_state
+from .errors import PatternGeneratorError
+from .footprints import Footprint, Step
+from .generator import PatternGenerator, generate_from_standing, standing_state
+from .upper_body import InvalidPayload, UnknownPreset, payload_point_mass, preset_target
+from .validation import ValidationMargins, validate
+
+NODE_NAME = "pattern_generator"
+SOLE_SIDES = {"l_sole": "l", "r_sole": "r"}
+SIDE_SOLES = {v: k for k, v in SOLE_SIDES.items()}
+QUEUE = 10
+
+
+@dataclass(frozen=True)
+class NodeSettings:
+    """Parameters of the node itself (SI)."""
+
+    #: Share of each step cycle in double support; must match footprint_planner's.
+    double_support_share: float = 0.2
+    #: Torso posture commands are clamped to these magnitudes [rad] (roll, pitch, yaw offset).
+    max_torso_roll: float = 0.2
+    max_torso_pitch: float = 0.25
+    max_torso_yaw: float = 0.3
+    #: Heaviest payload accepted [kg].
+    max_payload_mass: float = 3.0
+    #: Trajectories kept to connect to (the executing one and its successors).
+    history: int = 8
+    #: At most one log line per kind of warning in this period [s] (wall).
+    log_throttle: float = 2.0
+    #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
+    #: it late), and fail validation on purpose.
+    debug_publish_delay: float = 0.0
+    debug_force_invalid: bool = False
+
+
+def _scalar_fields(cls):
+    """Dataclass fields that are ROS parameters (bool, int, float, str defaults)."""
+    return [f for f in fields(cls) if isinstance(getattr(cls(), f.name), (bool, int, float, str))]
+
+
+def _stamp(seconds):
+    ns = int(round(seconds * 1e9))
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def _seconds(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _yaw(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _quaternion(msg, yaw, roll=0.0, pitch=0.0):
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    msg.w = cr * cp * cy + sr * sp * sy
+    msg.x = sr * cp * cy - cr * sp * sy
+    msg.y = cr * sp * cy + sr * cp * sy
+    msg.z = cr * cp * sy - sr * sp * cy
+    return msg
+
+
+def steps_from_plan(footprints, t2, cfg, ds_share):
+    """Steps for the generator from planned footprints [(Footprint, landing_time)].
+
+    The planner times a step of cycle T from mid double support to mid double support
+    (d T / 2 on both feet, (1 - d) T on one, landing at the end of that): the cycle of each
+    walking step is recovered from the landing times, its single support is (1 - d) T and the
+    double support after it d (T + T_next) / 2. The last footprint is the stopping step, whose
+    timing is the generator's (GeneratorConfig.stopping_*).
+    """
+    steps = []
+    prev_landing, prev_cycle = t2, None
+    cycles = []
+    for k, (fp, landing) in enumerate(footprints):
+        span = landing - prev_landing
+        if prev_cycle is None:
+            cycle = span / (1.0 - ds_share / 2.0)
+        else:
+            cycle = (span - ds_share * prev_cycle / 2.0) / (1.0 - ds_share / 2.0)
+        if not (math.isfinite(cycle) and cycle > 0.0):
+            raise PatternGeneratorError(f"landing times give a step cycle of {cycle} s")
+        cycles.append(cycle)
+        prev_landing, prev_cycle = landing, cycle
+    n = len(footprints)
+    for k, (fp, _) in enumerate(footprints):
+        if k == n - 1:
+            steps.append(Step(fp, cfg.stopping_single_support, cfg.stopping_zmp_transfer))
+            continue
+        cycle = cycles[k]
+        nxt = cycles[k + 1] if k + 1 < n - 1 else cycle
+        steps.append(Step(fp, (1.0 - ds_share) * cycle, ds_share * (cycle + nxt) / 2.0))
+    return steps
+
+
+class PatternGeneratorNode(Node):
+    """Generates, validates and publishes the trajectory for every generation request."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._groups = {"generator": GeneratorConfig, "validation": ValidationMargins,
+                        "": NodeSettings}
+        for prefix, cls in self._groups.items():
+            for f in _scalar_fields(cls):
+                name = f"{prefix}.{f.name}" if prefix else f.name
+                self.declare_parameter(name, getattr(cls(), f.name))
+        self.cfg, self.margins, self.settings = self._build()
+        self.add_on_set_parameters_callback(self._on_parameters)
+        self.gen = PatternGenerator(self.cfg)
+        self.trajectories = OrderedDict()     # id -> Trajectory
+        self.accepted = None                  # id of the last trajectory the manager accepted
+        self.initial_standing = standing_state()
+        self.posture = np.zeros(3)
+        self.upper_target = None              # keep the current upper body
+        self.arm_preset = "arms_down"
+        self.payload = ()
+        self.pending = {}                     # t2 ns -> (ConnectionState, standing, wall time)
+        self.held = []                        # (release sim time, callable) for the delay hook
+        self.counter = 0
+        self._log_times = {}
+
+        self.create_subscription(Header, "/walking/generation_request", self._on_request, QUEUE)
+        self.create_subscription(Path, "/walking/footprints", self._on_footprints, QUEUE)
+        self.create_subscription(Vector3, "/walking/torso_posture", self._on_posture, QUEUE)
+        self.create_subscription(String, "/walking/arm_posture", self._on_arm_posture, QUEUE)
+        self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, QUEUE)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics,
+                                 QoSProfile(depth=50))
+        self.pub_plan = self.create_publisher(Path, "/walking/plan_request", QUEUE)
+        self.pub_traj = self.create_publisher(JointTrajectory, "/walking/joint_trajectory", QUEUE)
+        self.pub_info = self.create_publisher(DiagnosticStatus, "/walking/trajectory_info", QUEUE)
+        self.pub_root = self.create_publisher(Path, "/walking/root_trajectory", QUEUE)
+        self.pub_zmp = self.create_publisher(Path, "/walking/desired_zmp", QUEUE)
+        self.pub_fp = self.create_publisher(Path, "/walking/planned_footprints", QUEUE)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", QUEUE)
+        self.create_timer(0.01, self._on_timer)
+        self.get_logger().info(f"pattern generator ready (dt {self.cfg.dt} s, "
+                               f"{self.cfg.max_iterations} iterations max)")
+
+    # -- parameters -------------------------------------------------------------------------
+    def _build(self, overrides=None):
+        overrides = overrides or {}
+        out = []
+        for prefix, cls in self._groups.items():
+            values = {}
+            for f in _scalar_fields(cls):
+                name = f"{prefix}.{f.name}" if prefix else f.name
+                v = overrides.get(name, self.get_parameter(name).value)
+                default = getattr(cls(), f.name)
+                if isinstance(default, bool):
+                    v = bool(v)
+                elif isinstance(default, int):
+                    v = int(v)
+                elif isinstance(default, float):
+                    v = float(v)
+                    if not math.isfinite(v):
+                        raise ValueError(f"{name} must be finite, got {v}")
+                values[f.name] = v
+            out.append(cls(**values))
+        cfg, margins, settings = out
+        if not (0.001 <= cfg.dt <= 0.05 and 1 <= cfg.max_iterations <= 50
+                and 0.0 < settings.double_support_share < 0.6 and settings.history >= 2):
+            raise ValueError("out of range: generator.dt in [0.001, 0.05], "
+                             "max_iterations in [1, 50], double_support_share in (0, 0.6), "
+                             "history >= 2")
+        return cfg, margins, settings
+
+    def _on_parameters(self, params):
+        try:
+            cfg, margins, settings = self._build({p.name: p.value for p in params})
+        except (ValueError, TypeError) as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.cfg, self.margins, self.settings = cfg, margins, settings
+        self.gen = PatternGenerator(cfg)
+        return SetParametersResult(successful=True)
+
+    # -- helpers ----------------------------------------------------------------------------
+    def _now(self):
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _warn(self, message, key=None):
+        key = key or message.split(":")[0]
+        now = time.monotonic()
+        if now - self._log_times.get(key, -math.inf) >= self.settings.log_throttle:
+            self._log_times[key] = now
+            self.get_logger().warning(message)
+
+    def _status(self, level, values, name="pattern_generator: trajectory"):
+        st = DiagnosticStatus(level=level, name=name, hardware_id="h7")
+        st.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        return st
+
+    def _answer(self, level, t2, values):
+        """Publish a trajectory_info answer (and mirror it on /diagnostics)."""
+        values = {"start_time": f"{t2:.9f}", **values}
+        st = self._status(level, values)
+        st.message = values.get("reason", "ok")
+        self.pub_info.publish(st)
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+    def _refuse(self, t2, reason, **extra):
+        self._warn(f"refused the trajectory for t2={t2:.3f}: {reason} {extra or ''}",
+                   key=reason)
+        self._answer(DiagnosticStatus.ERROR, t2, {"reason": reason, **extra})
+
+    # -- inputs -----------------------------------------------------------------------------
+    def _on_posture(self, msg):
+        v = np.array([msg.x, msg.y, msg.z], float)
+        if not np.all(np.isfinite(v)):
+            self._warn(f"torso posture {v.tolist()} is not finite: ignored")
+            return
+        lim = np.array([self.settings.max_torso_roll, self.settings.max_torso_pitch,
+                        self.settings.max_torso_yaw])
+        clipped = np.clip(v, -lim, lim)
+        if np.any(clipped != v):
+            self._warn(f"torso posture {v.round(3).tolist()} clamped to "
+                       f"{clipped.round(3).tolist()} rad")
+        self.posture = clipped
+
+    def _on_arm_posture(self, msg):
+        try:
+            self.upper_target = preset_target(msg.data)
+            self.arm_preset = msg.data
+        except UnknownPreset as exc:
+            self._warn(f"{exc}: ignored")
+
+    def _on_payload(self, msg):
+        c = msg.inertia.com
+        try:
+            pm = payload_point_mass(self.gen.model, msg.header.frame_id, msg.inertia.m,
+                                    (c.x, c.y, c.z), self.settings.max_payload_mass)
+        except InvalidPayload as exc:
+            self._warn(f"{exc}: payload unchanged")
+            return
+        self.payload = () if pm is None else (pm,)
+        self.get_logger().info(f"payload {msg.inertia.m:.3f} kg at {msg.header.frame_id}"
+                               if pm else "payload cleared")
+
+    def _on_diagnostics(self, msg):
+        for st in msg.status:
+            if st.name == "trajectory_manager: accepted":
+                for kv in st.values:
+                    if kv.key == "trajectory_id" and kv.value in self.trajectories:
+                        self.accepted = kv.value
+
+    def _standing_at(self, t2, traj=None):
+        """Standing state at t2: the end of ``traj`` (default: the last accepted trajectory),
+        or the start pose."""
+        traj = traj if traj is not None else self.trajectories.get(self.accepted)
+        if traj is None:
+            return replace(self.initial_standing, time=t2)
+        k = -1
+        feet = {s: Footprint(s, float(p[k, 0]), float(p[k, 1]), float(p[k, 3]))
+                for s, p in traj.soles.items()}
+        state = standing_state(t2, q=traj.q[k], root_pos=traj.root_pos[k],
+                               root_rpy=traj.root_rpy[k], feet=feet)
+        return replace(state, trajectory_id=traj.trajectory_id)
+
+    def _on_request(self, msg):
+        t2 = _seconds(msg.stamp)
+        exec_id = msg.frame_id
+        if not math.isfinite(t2) or t2 < self._now() - 1.0:
+            self._warn(f"generation request for t2={t2} is in the past: ignored")
+            return
+        standing = exec_id == ""
+        try:
+            if standing:
+                # The manager executes nothing at t2: the answer continues nothing ("").
+                conn = replace(self._standing_at(t2), trajectory_id="")
+            else:
+                traj = self.trajectories.get(exec_id)
+                if traj is None:
+                    self._refuse(t2, "unknown_trajectory", detail=exec_id)
+                    return
+                if traj.next_connection_time is None and t2 >= traj.end_time - 1e-6:
+                    # A stop's next connection is its end, where the robot stands still.
+                    standing = True
+                    conn = self._standing_at(t2, traj)
+                else:
+                    conn = connection_state(traj, t2)
+        except (ValueError, PatternGeneratorError) as exc:
+            self._refuse(t2, "no_connection", detail=str(exc))
+            return
+        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = (conn, standing)
+        req = Path()
+        req.header.stamp = msg.stamp
+        req.header.frame_id = "standing" if standing else "walking"
+        order = [conn.next_swing, "r" if conn.next_swing == "l" else "l"]
+        for side in order:
+            f = conn.feet[side]
+            ps = PoseStamped()
+            ps.header.frame_id = SIDE_SOLES[side]
+            ps.header.stamp = msg.stamp
+            ps.pose.position.x, ps.pose.position.y = f.x, f.y
+            _quaternion(ps.pose.orientation, f.yaw)
+            req.poses.append(ps)
+        p = conn.previous_next_landing
+        if p is not None and not standing:
+            ps = PoseStamped()
+            ps.header.frame_id = SIDE_SOLES[p.side]
+            ps.header.stamp = msg.stamp
+            ps.pose.position.x, ps.pose.position.y = p.x, p.y
+            _quaternion(ps.pose.orientation, p.yaw)
+            req.poses.append(ps)
+        self.pub_plan.publish(req)
+
+    def _on_footprints(self, msg):
+        key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        pending = self.pending.pop(key, None)
+        if pending is None:
+            return  # an answer to a request that is gone (or to another generator)
+        conn, standing = pending
+        t2 = _seconds(msg.header.stamp)
+        if not msg.poses:
+            if standing:
+                self._answer(DiagnosticStatus.WARN, t2, {"reason": "no_motion_commanded"})
+            else:
+                self._refuse(t2, "empty_plan")
+            return
+        try:
+            plan = []
+            for ps in msg.poses:
+                side = SOLE_SIDES.get(ps.header.frame_id)
+                if side is None:
+                    raise PatternGeneratorError(f"footprint frame {ps.header.frame_id!r}")
+                plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
+                                       _yaw(ps.pose.orientation)), _seconds(ps.header.stamp)))
+            steps = steps_from_plan(plan, t2, self.cfg, self.settings.double_support_share)
+            kwargs = dict(torso_posture=self.posture, upper_body_target=self.upper_target,
+                          payload=self.payload)
+            if standing:
+                traj = generate_from_standing(self.gen, conn, steps, **kwargs)
+            else:
+                traj = self.gen.generate(conn, steps, **kwargs)
+        except (PatternGeneratorError, ValueError) as exc:
+            self._refuse(t2, "generation_failed", detail=str(exc))
+            return
+        wall = time.perf_counter()
+        result = validate(traj, self.margins)
+        validation_time = time.perf_counter() - wall
+        self.counter += 1
+        traj = replace(traj, trajectory_id=f"{self.counter:06d}")
+        values = self._values(traj, result, validation_time)
+        diag = self._status(DiagnosticStatus.OK if result.ok else DiagnosticStatus.ERROR,
+                            values, name="pattern_generator: generation")
+        arr = DiagnosticArray(status=[diag])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+        failure = None if result.ok else result.failures[0]
+        if self.settings.debug_force_invalid:
+            failure = type("Forced", (), {"check": "forced_by_test", "time": t2, "amount": 0.0,
+                                          "detail": "debug_force_invalid"})()
+        if failure is not None:
+            self._refuse(t2, "validation_failed", check=failure.check,
+                         time=f"{failure.time:.3f}", amount=f"{failure.amount:.6g}",
+                         detail=failure.detail, trajectory_id=traj.trajectory_id)
+            return
+        self.trajectories[traj.trajectory_id] = traj
+        while len(self.trajectories) > self.settings.history:
+            oldest = next(iter(self.trajectories))
+            if oldest == self.accepted:
+                self.trajectories.move_to_end(oldest)
+                if len(self.trajectories) <= self.settings.history + 1:
+                    break
+                continue
+            self.trajectories.pop(oldest)
+        publish = (lambda: self._publish(traj, values))
+        if self.settings.debug_publish_delay > 0.0:
+            self.held.append((t2 + self.settings.debug_publish_delay, publish))
+        else:
+            publish()
+
+    def _on_timer(self):
+        now = self._now()
+        due = [h for h in self.held if h[0] <= now]
+        self.held = [h for h in self.held if h[0] > now]
+        for _, publish in due:
+            publish()
+        # Requests whose footprints never came: the answer would be late now.
+        for key, (conn, _) in list(self.pending.items()):
+            if now >= conn.time:
+                self.pending.pop(key)
+                self._refuse(conn.time, "no_footprints")
+
+    # -- outputs ----------------------------------------------------------------------------
+    def _values(self, traj, result, validation_time):
+        e = traj.zmp_error
+        return {
+            "trajectory_id": traj.trajectory_id,
+            "connected_to": traj.connected_to,
+            "start_time": f"{traj.start_time:.9f}",
+            # A trajectory that is only a stop connects to its successor at its end, from
+            # standing.
+            "next_connection_time": f"{(traj.next_connection_time or traj.end_time):.9f}",
+            "end_time": f"{traj.end_time:.9f}",
+            "iterations": traj.iterations,
+            "zmp_error_mean_mm": f"{e.mean() * 1e3:.4f}",
+            "zmp_error_max_mm": f"{e.max() * 1e3:.4f}",
+            "generation_time_s": f"{traj.generation_time_s:.6f}",
+            "validation_time_s": f"{validation_time:.6f}",
+            "validation": "ok" if result.ok else result.failures[0].check,
+            "steps": len(traj.steps),
+            "arm_posture": self.arm_preset,
+            "payload_kg": f"{sum(p.mass for p in traj.payload):.3f}",
+        }
+
+    def _publish(self, traj, values):
+        stamp = _stamp(traj.start_time)
+        jt = JointTrajectory()
+        jt.header.stamp = stamp
+        jt.header.frame_id = "odom"
+        jt.joint_names = list(h7.JOINT_NAMES)
+        rel = traj.t - traj.t[0]
+        for k in range(traj.t.size):
+            ns = int(round(rel[k] * 1e9))
+            jt.points.append(JointTrajectoryPoint(
+                positions=traj.q[k].tolist(), velocities=traj.qd[k].tolist(),
+                time_from_start=Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)))
+        info = self._status(DiagnosticStatus.OK, values)
+        info.message = "ok"
+        # Info first: the manager pairs the two by start time either way.
+        self.pub_info.publish(info)
+        self.pub_traj.publish(jt)
+        self.pub_zmp.publish(self._path(traj, traj.zmp_desired, stamp))
+        self.pub_root.publish(self._path(traj, traj.root_pos, stamp, traj.root_rpy))
+        fp = Path()
+        fp.header.stamp = stamp
+        fp.header.frame_id = "odom"
+        singles = [ph for ph in traj.timeline.phases if ph.kind == "single"]
+        for st, ph in zip(traj.steps, singles):
+            ps = PoseStamped()
+            ps.header.frame_id = SIDE_SOLES[st.footprint.side]
+            ps.header.stamp = _stamp(traj.start_time + ph.end)
+            ps.pose.position.x, ps.pose.position.y = st.footprint.x, st.footprint.y
+            _quaternion(ps.pose.orientation, st.footprint.yaw)
+            fp.poses.append(ps)
+        self.pub_fp.publish(fp)
+
+    @staticmethod
+    def _path(traj, xyz, stamp, rpy=None, every=4):
+        """nav_msgs/Path of positions (N, 2 or 3), every ``every``-th sample (20 ms)."""
+        out = Path()
+        out.header.stamp = stamp
+        out.header.frame_id = "odom"
+        for k in range(0, traj.t.size, every):
+            ps = PoseStamped()
+            ps.header.frame_id = "odom"
+            ps.header.stamp = _stamp(traj.t[k])
+            ps.pose.position.x = float(xyz[k, 0])
+            ps.pose.position.y = float(xyz[k, 1])
+            ps.pose.position.z = float(xyz[k, 2]) if xyz.shape[1] > 2 else 0.0
+            if rpy is not None:
+                _quaternion(ps.pose.orientation, rpy[k, 2], rpy[k, 0], rpy[k, 1])
+            else:
+                ps.pose.orientation.w = 1.0
+            out.poses.append(ps)
+        return out
+
+
+def main(args=None):
+    import os
+    import sys
+
+    argv = list(sys.argv if args is None else args)
+    config = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                          "config", "pattern_generator.yaml")
+    if not os.path.isfile(config):
+        try:
+            from ament_index_python.packages import get_package_share_directory
+
+            config = os.path.join(get_package_share_directory("pattern_generator"), "config",
+                                  "pattern_generator.yaml")
+        except Exception:  # noqa: BLE001 - no installed share: run on code defaults
+            config = None
+    if config and os.path.isfile(config):
+        argv = argv[:1] + ["--ros-args", "--params-file", config, "--"] + argv[1:]
+    rclpy.init(args=argv)
+    node = None
+    try:
+        node = PatternGeneratorNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

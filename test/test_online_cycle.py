@@ -1,0 +1,56 @@
+"""The online cycle across real node processes over DDS (lockstep): teleop Twist -> footprints
+-> validated 3-step trajectories -> a walking PyBullet H7, without a fall."""
+
+import math
+
+import pytest
+
+from h7_sim_bridge.walking_demo import SHORT_SCENARIO, run
+
+
+@pytest.fixture(scope="module")
+def summary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("online_cycle")
+    return run(SHORT_SCENARIO, str(out), record=True, log=lambda *a: None)
+
+
+def test_walks_without_falling(summary):
+    assert summary["fell"] is False, summary.get("fall_reasons")
+    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert summary["steps_walked"] >= 8
+    assert all(summary["nodes_alive_at_end"].values()), summary["nodes_alive_at_end"]
+
+
+def test_updates_every_step_and_splices_seamlessly(summary):
+    # One update per step of the 8 s walking part (about 1 s cycle), none refused.
+    assert summary["updates_accepted"] >= 6
+    rejected = dict(summary["updates_rejected"])
+    # The manager's first standing requests can go out before the generator process has
+    # subscribed: those are reported "missing" (unanswered); nothing else may be dropped.
+    assert rejected.pop("missing", 0) <= 2
+    rejected = {k: v for k, v in rejected.items() if not k.startswith("stale")}
+    assert not rejected, rejected
+    assert summary["splice_position_jump_max_rad"] <= 1e-3
+    assert summary["splice_velocity_jump_max_rad_s"] <= 0.05
+
+
+def test_follows_the_plan_and_the_command(summary):
+    # The robot ends where the accepted trajectories said, within 10 % and 10 degrees.
+    assert summary["planned_distance_m"] > 0.5
+    assert summary["displacement_error_ratio"] <= 0.10
+    assert summary["yaw_error_deg"] <= 10.0
+    # It turned left during the turn segment.
+    assert summary["yaw_rad"] > math.radians(20)
+    # A command change reaches the footprints within one step cycle plus the budget.
+    assert summary["command_to_footprint_latency_s_max"] <= 1.0 + 0.25
+
+
+def test_measured_zmp_inside_the_support_foot(summary):
+    assert summary["single_support_samples"] > 100
+    assert summary["zmp_inside_support_share"] >= 0.95
+    assert summary["zmp_desired_vs_measured_rms_mm"] < 60.0
+
+
+def test_bag_and_plots_written(summary):
+    assert summary["bag"].endswith("walk.mcap")
+    assert {"top_view.png", "zmp.png"} <= set(summary["plots"])
