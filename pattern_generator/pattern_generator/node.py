@@ -315,6 +315,13 @@ class PatternGeneratorNode(Node):
         except (ValueError, PatternGeneratorError) as exc:
             self._refuse(t2, "no_connection", detail=str(exc))
             return
+        if self.pub_plan.get_subscription_count() == 0:
+            # No footprint planner (yet, or any more): standing still is the safe answer.
+            if standing:
+                self._answer(DiagnosticStatus.WARN, t2, {"reason": "no_planner"})
+            else:
+                self._refuse(t2, "no_planner")
+            return
         self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = (conn, standing)
         req = Path()
         req.header.stamp = msg.stamp
