@@ -116,6 +116,8 @@ class Monitor(Node):
         self.last_cmd = None
         self.executed = []
         self.root_paths = {}           # start time ns -> (end x, y, yaw) of the planned root
+        self.root_samples = {}         # start time ns -> (M, 3) t, x, y of the planned root
+        self.landings = {}             # start time ns -> landing times of its footprints
         self.accepted_starts = []      # start time ns of every accepted trajectory
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
         self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
@@ -132,6 +134,7 @@ class Monitor(Node):
         self.create_subscription(Path, "/walking/footprints", self._on_footprints, 10)
         self.create_subscription(JointState, "/walking/executed", self._on_executed, 50)
         self.create_subscription(Path, "/walking/root_trajectory", self._on_root_path, 10)
+        self.create_subscription(Path, "/walking/planned_footprints", self._on_planned, 10)
         self.create_timer(0.05, self._on_timer)
 
     def _t(self, stamp):
@@ -195,6 +198,42 @@ class Monitor(Node):
             end = msg.poses[-1].pose
             key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
             self.root_paths[key] = (end.position.x, end.position.y, _yaw(end.orientation))
+            self.root_samples[key] = np.array([(self._t(p.header.stamp), p.pose.position.x,
+                                                p.pose.position.y) for p in msg.poses])
+
+    def _on_planned(self, msg):
+        key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.landings[key] = [self._t(p.header.stamp) for p in msg.poses]
+
+    def _accepted_keys(self, table):
+        """Keys of ``table`` that belong to accepted trajectories, in start order."""
+        out = []
+        for start in sorted(self.accepted_starts):
+            for k in table:
+                if abs(k - start) < 2000:
+                    out.append(k)
+                    break
+        return out
+
+    def planned_steps(self):
+        """Steps the accepted trajectories took: their landings before the next one took over
+        (all of the last one's)."""
+        keys = self._accepted_keys(self.landings)
+        steps = 0
+        for i, k in enumerate(keys):
+            until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
+            steps += sum(1 for t in self.landings[k] if t <= until + 1e-6)
+        return steps
+
+    def planned_root(self):
+        """(M, 3) t, x, y of the executed plan's root: each accepted trajectory until the next."""
+        keys = self._accepted_keys(self.root_samples)
+        parts = []
+        for i, k in enumerate(keys):
+            a = self.root_samples[k]
+            until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
+            parts.append(a[a[:, 0] < until - 1e-9])
+        return np.concatenate(parts) if parts else np.zeros((0, 3))
 
     def planned_end(self):
         """Planned final root (x, y, yaw) of the last accepted trajectory, or None."""
@@ -265,7 +304,8 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
         })
     else:
         out.update({"fell": True, "fall_reasons": ["no /odom received"]})
-    out["steps_walked"] = _steps_walked(mon.contacts)
+    out["steps_walked"] = mon.planned_steps()
+    out["foot_liftoffs_measured"] = _steps_walked(mon.contacts)
     planned = mon.planned_end()
     if planned is not None and od.shape[0]:
         # What the accepted trajectories planned, against what the simulated robot did.
@@ -304,6 +344,19 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
             dy = np.interp(m[:, 0], d[:, 0], d[:, 2]) - m[:, 2]
             out["zmp_desired_vs_measured_rms_mm"] = float(np.sqrt(np.mean(dx * dx + dy * dy))
                                                           * 1e3)
+            # The robot walks its plan open loop, so its feet slip away from the planned
+            # ones over a long walk; the same comparison with the measured ZMP moved by the
+            # torso's offset from its planned path shows how well the ZMP itself follows.
+            plan = mon.planned_root()
+            if plan.shape[0] > 2 and od.shape[0] > 2:
+                ox = np.interp(m[:, 0], od[:, 0], od[:, 1]) - np.interp(m[:, 0], plan[:, 0],
+                                                                         plan[:, 1])
+                oy = np.interp(m[:, 0], od[:, 0], od[:, 2]) - np.interp(m[:, 0], plan[:, 0],
+                                                                         plan[:, 2])
+                ex, ey = dx + ox, dy + oy
+                out["zmp_desired_vs_measured_rms_mm_drift_corrected"] = float(
+                    np.sqrt(np.mean(ex * ex + ey * ey)) * 1e3)
+                out["plan_drift_max_m"] = float(np.hypot(ox, oy).max())
     # Single support: the measured ZMP is the loaded foot's centre of pressure; inside its
     # sole rectangle?
     inside, total = 0, 0
