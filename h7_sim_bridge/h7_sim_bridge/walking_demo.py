@@ -20,14 +20,14 @@ from dataclasses import dataclass
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PointStamped, Twist, WrenchStamped
+from geometry_msgs.msg import InertiaStamped, PointStamped, Twist, Vector3, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 
@@ -42,7 +42,9 @@ LIFT_FORCE = 5.0
 
 @dataclass(frozen=True)
 class Segment:
-    """Hold a command for ``duration`` [s] of simulated time."""
+    """Hold a command for ``duration`` [s] of simulated time: torso velocity ``vx``, ``vy``
+    [m/s], ``wz`` [rad/s], ``step_cycle`` [s], torso posture (roll, pitch, yaw offset) [rad],
+    arm preset name, and the payload in the right hand [kg] (0: none)."""
 
     duration: float
     vx: float = 0.0
@@ -50,6 +52,18 @@ class Segment:
     wz: float = 0.0
     step_cycle: float = 1.0
     label: str = ""
+    torso: tuple = (0.0, 0.0, 0.0)
+    arms: str = "arms_down"
+    payload_kg: float = 0.0
+
+    def command(self):
+        return (self.vx, self.vy, self.wz, self.step_cycle, tuple(self.torso), self.arms,
+                self.payload_kg)
+
+
+#: Where a payload is carried: the right hand's grasp point (h7_description frame r_hand).
+PAYLOAD_LINK = "r_hand_link"
+PAYLOAD_OFFSET = (0.0, 0.0, -0.18)
 
 
 FULL_SCENARIO = (
@@ -121,6 +135,10 @@ class Monitor(Node):
         self.accepted_starts = []      # start time ns of every accepted trajectory
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
         self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
+        self.posture_pub = self.create_publisher(Vector3, "/walking/torso_posture", 10)
+        self.arms_pub = self.create_publisher(String, "/walking/arm_posture", 10)
+        self.payload_pub = self.create_publisher(InertiaStamped, "/walking/payload", 10)
+        self._payload_sent = None
         be = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Clock, "/clock", self._on_clock, be)
         self.create_subscription(Odometry, "/odom", self._on_odom, 50)
@@ -254,15 +272,27 @@ class Monitor(Node):
         if self.t0 is None:
             self.t0 = self.now
         seg = command_at(self.scenario, self.now - self.t0)
-        cmd = (seg.vx, seg.vy, seg.wz, seg.step_cycle)
+        cmd = seg.command()
         if cmd != self.last_cmd:
+            if self.last_cmd is None or cmd[:4] != self.last_cmd[:4]:
+                self.command_changes.append(self.now)
             self.last_cmd = cmd
-            self.command_changes.append(self.now)
             self.get_logger().info(f"t={self.now - self.t0:.1f} s: {seg.label} {cmd}")
         tw = Twist()
         tw.linear.x, tw.linear.y, tw.angular.z = seg.vx, seg.vy, seg.wz
         self.cmd_pub.publish(tw)
         self.cycle_pub.publish(Float64(data=seg.step_cycle))
+        self.posture_pub.publish(Vector3(x=float(seg.torso[0]), y=float(seg.torso[1]),
+                                         z=float(seg.torso[2])))
+        self.arms_pub.publish(String(data=seg.arms))
+        if seg.payload_kg != self._payload_sent:
+            # The generator and the simulator both take it from this one message.
+            msg = InertiaStamped()
+            msg.header.frame_id = PAYLOAD_LINK
+            msg.inertia.m = float(seg.payload_kg)
+            msg.inertia.com.x, msg.inertia.com.y, msg.inertia.com.z = PAYLOAD_OFFSET
+            self.payload_pub.publish(msg)
+            self._payload_sent = seg.payload_kg
 
     @property
     def script_time(self):
