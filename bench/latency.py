@@ -1,0 +1,114 @@
+"""Latency from a /cmd_vel change to (a) the first footprint plan that reflects it and (b) the
+first executed motion that reflects it, over random command changes, in simulated seconds and
+in steps.
+
+    python bench/latency.py [--changes 12] [--seed 1] [--png out.png] [--json]
+
+The planner plans from the command in force when the generator's plan request reaches it, so
+(a) is the time to the next plan request after the change; (b) is the start time t2 of the
+first accepted trajectory planned after the change (where it takes over and its first step
+carries the new command). The paper's bound: one step cycle plus the generation budget.
+"""
+
+import argparse
+import json
+import os
+import random
+import sys
+import tempfile
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from system_probe import run_system  # noqa: E402
+
+BUDGET = 0.25
+
+
+def schedule_for(seed, changes, period=(3.0, 5.0)):
+    rng = random.Random(seed)
+    times, cmds, t = [], [], 2.0
+    for _ in range(changes):
+        times.append(t)
+        cycle = rng.choice([0.8, 1.0, 1.2])
+        cmds.append((rng.uniform(0.05, 0.2), rng.uniform(-0.04, 0.04), rng.uniform(-0.2, 0.2),
+                     cycle))
+        t += rng.uniform(*period)
+
+    def schedule(tt):
+        k = int(np.searchsorted(times, tt, side="right")) - 1
+        return (0.0, 0.0, 0.0, 1.0) if k < 0 else cmds[k]
+
+    return schedule, t
+
+
+def measure(probe):
+    plans = np.array([r[0] for r in probe.footprints]) if probe.footprints else np.zeros(0)
+    plan_t2 = [r[1] for r in probe.requests_plan]
+    plan_at = [r[0] for r in probe.requests_plan]
+    accepted = sorted(s for _, s in probe.accepted)
+    rows = []
+    for tc, cmd in probe.changes[1:]:
+        a = plans[plans > tc]
+        lat_a = float(a[0] - tc) if a.size else None
+        # First accepted trajectory whose plan was requested after the change.
+        starts = [t2 for at, t2 in zip(plan_at, plan_t2) if at > tc
+                  and any(abs(t2 - s) < 1e-6 for s in accepted)]
+        lat_b = float(min(starts) - tc) if starts else None
+        rows.append({"time": tc, "step_cycle": cmd[3], "footprint_latency_s": lat_a,
+                     "motion_latency_s": lat_b,
+                     "motion_latency_steps": None if lat_b is None else lat_b / cmd[3],
+                     "bound_s": cmd[3] + BUDGET})
+    return rows
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--changes", type=int, default=12)
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--png", default=None)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+    schedule, duration = schedule_for(args.seed, args.changes)
+    probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"))
+    rows = measure(probe)
+    a = [r["footprint_latency_s"] for r in rows if r["footprint_latency_s"] is not None]
+    b = [r["motion_latency_s"] for r in rows if r["motion_latency_s"] is not None]
+    within = [r["motion_latency_s"] <= r["bound_s"] + 1e-9 for r in rows
+              if r["motion_latency_s"] is not None]
+    out = {
+        "changes": len(rows), "fell": probe.fell(),
+        "footprint_latency_s_median": float(np.median(a)) if a else None,
+        "footprint_latency_s_max": float(np.max(a)) if a else None,
+        "motion_latency_s_median": float(np.median(b)) if b else None,
+        "motion_latency_s_max": float(np.max(b)) if b else None,
+        "motion_latency_steps_max": max((r["motion_latency_steps"] for r in rows
+                                         if r["motion_latency_steps"] is not None),
+                                        default=None),
+        "within_cycle_plus_budget_share": (sum(within) / len(within)) if within else None,
+        "rows": rows,
+    }
+    if args.png and rows:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(7, 4))
+        t = [r["time"] for r in rows]
+        ax.plot(t, [r["footprint_latency_s"] for r in rows], "o", label="to first footprints")
+        ax.plot(t, [r["motion_latency_s"] for r in rows], "s", label="to executed motion")
+        ax.plot(t, [r["bound_s"] for r in rows], "k_", ms=14, label="cycle + budget")
+        ax.set_xlabel("command change at sim time [s]")
+        ax.set_ylabel("latency [s, sim]")
+        ax.grid(True, alpha=0.3)
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(args.png, dpi=100)
+    if not args.json:
+        print(json.dumps(out, indent=2))
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
