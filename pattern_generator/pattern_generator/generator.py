@@ -205,14 +205,23 @@ class PatternGenerator:
 
     def _upper_body(self, t, conn, target, motion):
         start = conn.q[UPPER_COLUMNS]
-        goal = start if target is None else np.asarray(target, float)
+        wave = None if motion is None else np.asarray(motion(conn.time + t), float)
+        # The connection state already holds the executing trajectory's periodic offset at
+        # t2 (when it had the same motion): the move to the target starts from the posture
+        # without it, so that start + motion is continuous instead of doubling the offset.
+        base = start if wave is None else start - wave[0]
+        goal = base if target is None else np.asarray(target, float)
         if goal.shape != start.shape or not np.all(np.isfinite(goal)):
             raise ValueError(f"upper_body_target must be {start.shape[0]} finite angles")
+        if wave is not None and (wave.shape != (t.size, start.shape[0])
+                                 or not np.all(np.isfinite(wave))):
+            raise ValueError(f"upper_body_motion must give ({t.size}, {start.shape[0]}) finite "
+                             f"angles, got shape {wave.shape}")
         cfg = self.cfg
         s = smoothstep5((t - cfg.upper_body_delay) / cfg.upper_body_move_duration)[:, None]
-        path = start + s * (goal - start)
-        if motion is not None:
-            path = path + motion(conn.time + t)
+        path = base + s * (goal - base)
+        if wave is not None:
+            path = path + wave
         return transition(t, start, conn.qd[UPPER_COLUMNS], conn.qdd[UPPER_COLUMNS], path,
                           self.cfg.transition_duration)
 
