@@ -1,7 +1,10 @@
 """Named upper-body postures (arm presets, paper section 4.5) and payloads as point masses.
 
 Angles are in radians for the UPPER_BODY_JOINTS of generator.py (arms, fingers, neck); a preset
-lists only the joints it moves, the rest stay at the reset pose.
+lists only the joints it moves, the rest stay at the reset pose. A preset may also have a
+periodic part (PERIODIC, Figure 10's bottle swing): ``preset_motion(name)`` gives the callable
+that ``PatternGenerator.generate(..., upper_body_motion=...)`` adds to the preset's target, a
+function of absolute time so that consecutive trajectories continue the same oscillation.
 """
 
 import numpy as np
@@ -20,6 +23,15 @@ PRESETS = {
     "right_hand_raised": {"r_shoulder_pitch": -2.6, "r_elbow_pitch": -0.4},
     "carrying": {"l_shoulder_pitch": -0.6, "r_shoulder_pitch": -0.6,
                  "l_elbow_pitch": -1.0, "r_elbow_pitch": -1.0},
+    # The carrying posture with the right arm swinging a bottle (PERIODIC below).
+    "shake_bottle": {"l_shoulder_pitch": -0.6, "r_shoulder_pitch": -0.6,
+                     "l_elbow_pitch": -1.0, "r_elbow_pitch": -1.0},
+}
+
+#: Periodic parts of presets: joint -> (amplitude [rad], frequency [Hz]); the joint moves by
+#: amplitude * sin(2 pi frequency t) around the preset's angle, t = absolute (sim) time [s].
+PERIODIC = {
+    "shake_bottle": {"r_shoulder_pitch": (0.3, 1.0)},
 }
 
 
@@ -42,6 +54,26 @@ def preset_target(name):
     return np.clip(q, lower, upper)[UPPER_COLUMNS]
 
 
+def preset_motion(name):
+    """The periodic part of the named preset: callable(t (N,) absolute [s]) -> (N, 22) [rad]
+    offsets of the UPPER_BODY_JOINTS, or None when the preset is a fixed posture."""
+    if name not in PRESETS:
+        raise UnknownPreset(f"unknown arm posture {name!r}; known: {sorted(PRESETS)}")
+    terms = PERIODIC.get(name)
+    if not terms:
+        return None
+    columns = [(UPPER_BODY_JOINTS.index(j), float(a), float(f)) for j, (a, f) in terms.items()]
+
+    def motion(t):
+        t = np.asarray(t, float)
+        out = np.zeros((t.size, len(UPPER_BODY_JOINTS)))
+        for col, amplitude, frequency in columns:
+            out[:, col] = amplitude * np.sin(2.0 * np.pi * frequency * t)
+        return out
+
+    return motion
+
+
 def payload_point_mass(model, link, mass, com, max_mass):
     """PointMass of ``mass`` [kg] at ``com`` (3,) [m] in ``link``'s frame; None when mass is 0."""
     com = np.asarray(com, float)
@@ -58,5 +90,5 @@ def payload_point_mass(model, link, mass, com, max_mass):
     return PointMass(body, com, float(mass))
 
 
-__all__ = ["PRESETS", "UPPER_BODY_JOINTS", "preset_target", "payload_point_mass",
-           "UnknownPreset", "InvalidPayload"]
+__all__ = ["PRESETS", "PERIODIC", "UPPER_BODY_JOINTS", "preset_target", "preset_motion",
+           "payload_point_mass", "UnknownPreset", "InvalidPayload"]
