@@ -14,6 +14,15 @@ pattern_generator:
     max_torso_yaw: 0.3
     # Heaviest payload (/walking/payload) accepted [kg].
     max_payload_mass: 3.0
+    # Footprint plans are refused (generation_failed) with more landings than this or a
+    # walking step cycle, recovered from the landing times, outside [min, max] [s] (the
+    # planner sends 3 landings, cycles 0.7-2.0 s).
+    max_footprints: 3
+    min_step_cycle: 0.6
+    max_step_cycle: 2.2
+    # Generation requests for a t2 more than this ahead of sim time are refused
+    # (future_request) [s]; the manager asks generation_budget (0.25 s) ahead.
+    max_request_lead: 5.0
     # Trajectories kept to connect to.
     history: 8
     # At most one log line per kind of warning in this period [s].

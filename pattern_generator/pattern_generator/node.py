@@ -53,6 +53,16 @@ class NodeSettings:
     max_torso_yaw: float = 0.3
     #: Heaviest payload accepted [kg].
     max_payload_mass: float = 3.0
+    #: Footprint plans are refused unless they have at most this many landings and every
+    #: walking step's cycle (recovered from the landing times) lies in this range [s]: the
+    #: planner sends 3 landings with cycles 0.7-2.0 s; a plan outside would block the node
+    #: for seconds and give a trajectory too long for the manager.
+    max_footprints: int = 3
+    min_step_cycle: float = 0.6
+    max_step_cycle: float = 2.2
+    #: Generation requests for a t2 further ahead of sim time than this are refused
+    #: (future_request) [s]: the manager asks 0.25 s ahead.
+    max_request_lead: float = 5.0
     #: Trajectories kept to connect to (the executing one and its successors).
     history: int = 8
     #: At most one log line per kind of warning in this period [s] (wall).
@@ -92,6 +102,24 @@ def _quaternion(msg, yaw, roll=0.0, pitch=0.0):
     return msg
 
 
+def step_cycles(footprints, t2, ds_share):
+    """Step cycle [s] of every footprint [(Footprint, landing_time)] from the landing times
+    (see steps_from_plan); raises PatternGeneratorError unless each is finite and > 0."""
+    prev_landing, prev_cycle = t2, None
+    cycles = []
+    for _, landing in footprints:
+        span = landing - prev_landing
+        if prev_cycle is None:
+            cycle = span / (1.0 - ds_share / 2.0)
+        else:
+            cycle = (span - ds_share * prev_cycle / 2.0) / (1.0 - ds_share / 2.0)
+        if not (math.isfinite(cycle) and cycle > 0.0):
+            raise PatternGeneratorError(f"landing times give a step cycle of {cycle} s")
+        cycles.append(cycle)
+        prev_landing, prev_cycle = landing, cycle
+    return cycles
+
+
 def steps_from_plan(footprints, t2, cfg, ds_share):
     """Steps for the generator from planned footprints [(Footprint, landing_time)].
 
@@ -102,18 +130,7 @@ def steps_from_plan(footprints, t2, cfg, ds_share):
     timing is the generator's (GeneratorConfig.stopping_*).
     """
     steps = []
-    prev_landing, prev_cycle = t2, None
-    cycles = []
-    for k, (fp, landing) in enumerate(footprints):
-        span = landing - prev_landing
-        if prev_cycle is None:
-            cycle = span / (1.0 - ds_share / 2.0)
-        else:
-            cycle = (span - ds_share * prev_cycle / 2.0) / (1.0 - ds_share / 2.0)
-        if not (math.isfinite(cycle) and cycle > 0.0):
-            raise PatternGeneratorError(f"landing times give a step cycle of {cycle} s")
-        cycles.append(cycle)
-        prev_landing, prev_cycle = landing, cycle
+    cycles = step_cycles(footprints, t2, ds_share)
     n = len(footprints)
     for k, (fp, _) in enumerate(footprints):
         if k == n - 1:
@@ -151,12 +168,15 @@ class PatternGeneratorNode(Node):
         self.counter = 0
         self._log_times = {}
 
-        self.create_subscription(Header, "/walking/generation_request", self._on_request, QUEUE)
-        self.create_subscription(Path, "/walking/footprints", self._on_footprints, QUEUE)
-        self.create_subscription(Vector3, "/walking/torso_posture", self._on_posture, QUEUE)
-        self.create_subscription(String, "/walking/arm_posture", self._on_arm_posture, QUEUE)
-        self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, QUEUE)
-        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics,
+        g = self._guard
+        self.create_subscription(Header, "/walking/generation_request", g(self._on_request),
+                                 QUEUE)
+        self.create_subscription(Path, "/walking/footprints", g(self._on_footprints), QUEUE)
+        self.create_subscription(Vector3, "/walking/torso_posture", g(self._on_posture), QUEUE)
+        self.create_subscription(String, "/walking/arm_posture", g(self._on_arm_posture),
+                                 QUEUE)
+        self.create_subscription(InertiaStamped, "/walking/payload", g(self._on_payload), QUEUE)
+        self.create_subscription(DiagnosticArray, "/diagnostics", g(self._on_diagnostics),
                                  QoSProfile(depth=50))
         self.pub_plan = self.create_publisher(Path, "/walking/plan_request", QUEUE)
         self.pub_traj = self.create_publisher(JointTrajectory, "/walking/joint_trajectory", QUEUE)
@@ -165,7 +185,7 @@ class PatternGeneratorNode(Node):
         self.pub_zmp = self.create_publisher(Path, "/walking/desired_zmp", QUEUE)
         self.pub_fp = self.create_publisher(Path, "/walking/planned_footprints", QUEUE)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", QUEUE)
-        self.create_timer(0.01, self._on_timer)
+        self.create_timer(0.01, g(self._on_timer))
         self.get_logger().info(f"pattern generator ready (dt {self.cfg.dt} s, "
                                f"{self.cfg.max_iterations} iterations max)")
 
@@ -191,10 +211,13 @@ class PatternGeneratorNode(Node):
             out.append(cls(**values))
         cfg, margins, settings = out
         if not (0.001 <= cfg.dt <= 0.05 and 1 <= cfg.max_iterations <= 50
-                and 0.0 < settings.double_support_share < 0.6 and settings.history >= 2):
+                and 0.0 < settings.double_support_share < 0.6 and settings.history >= 2
+                and settings.max_footprints >= 1
+                and 0.0 < settings.min_step_cycle <= settings.max_step_cycle):
             raise ValueError("out of range: generator.dt in [0.001, 0.05], "
                              "max_iterations in [1, 50], double_support_share in (0, 0.6), "
-                             "history >= 2")
+                             "history >= 2, max_footprints >= 1, "
+                             "0 < min_step_cycle <= max_step_cycle")
         return cfg, margins, settings
 
     def _on_parameters(self, params):
@@ -209,6 +232,16 @@ class PatternGeneratorNode(Node):
     # -- helpers ----------------------------------------------------------------------------
     def _now(self):
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def _guard(self, callback):
+        """Wrap a callback so that no input, however bad, can raise out of spin(): an
+        unexpected error is logged (throttled) and that input dropped."""
+        def guarded(*args):
+            try:
+                callback(*args)
+            except Exception as exc:  # noqa: BLE001 - logged, input dropped, node keeps going
+                self._warn(f"{callback.__name__} failed: {exc!r}", key=callback.__name__)
+        return guarded
 
     def _warn(self, message, key=None):
         key = key or message.split(":")[0]
@@ -293,8 +326,14 @@ class PatternGeneratorNode(Node):
     def _on_request(self, msg):
         t2 = _seconds(msg.stamp)
         exec_id = msg.frame_id
-        if not math.isfinite(t2) or t2 < self._now() - 1.0:
+        now = self._now()
+        if not math.isfinite(t2) or t2 < now - 1.0:
             self._warn(f"generation request for t2={t2} is in the past: ignored")
+            return
+        if now > 0.0 and t2 > now + self.settings.max_request_lead:
+            # (now = 0: no /clock yet, nothing to compare with.)
+            self._refuse(t2, "future_request", detail=f"t2 {t2:.3f} s is more than "
+                         f"max_request_lead={self.settings.max_request_lead} s after {now:.3f} s")
             return
         standing = exec_id == ""
         try:
@@ -366,6 +405,7 @@ class PatternGeneratorNode(Node):
                     raise PatternGeneratorError(f"footprint frame {ps.header.frame_id!r}")
                 plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
                                        _yaw(ps.pose.orientation)), _seconds(ps.header.stamp)))
+            self._check_plan(plan, t2)
             steps = steps_from_plan(plan, t2, self.cfg, self.settings.double_support_share)
             kwargs = dict(torso_posture=self.posture, upper_body_target=self.upper_target,
                           payload=self.payload)
@@ -410,6 +450,19 @@ class PatternGeneratorNode(Node):
             self.held.append((t2 + self.settings.debug_publish_delay, publish))
         else:
             publish()
+
+    def _check_plan(self, plan, t2):
+        """Raise PatternGeneratorError for a plan the planner cannot have made (too many
+        landings, walking step cycles outside [min_step_cycle, max_step_cycle])."""
+        st = self.settings
+        if len(plan) > st.max_footprints:
+            raise PatternGeneratorError(f"plan has {len(plan)} landings, more than "
+                                        f"max_footprints={st.max_footprints}")
+        cycles = step_cycles(plan, t2, st.double_support_share)[:-1]  # the last: the stop
+        bad = [c for c in cycles if not st.min_step_cycle <= c <= st.max_step_cycle]
+        if bad:
+            raise PatternGeneratorError(f"plan step cycle {bad[0]:.4g} s outside "
+                                        f"[{st.min_step_cycle}, {st.max_step_cycle}] s")
 
     def _on_timer(self):
         now = self._now()
