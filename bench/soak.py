@@ -1,0 +1,306 @@
+"""Soak: the whole walking system (lockstep) under seeded random teleop, watched for falls.
+
+    python bench/soak.py --minutes M --seed S [--json] [--out DIR] [--record]
+
+Starts the four nodes (and optionally the recorder) as processes on a private ROS_DOMAIN_ID
+and plays a random teleop script: velocities anywhere in and beyond the planner's range,
+step cycles 0.7-2.0 s, torso postures (some beyond the generator's clamps), arm presets,
+a payload in the right hand on and off, stops and restarts. A fall is what walking_demo
+counts (root more than 0.15 m below standing, tilt over 20 deg, the sim's fall diagnostic)
+or any link but the soles touching the ground (the sim's 'h7_sim_bridge: contacts').
+The last line printed with --json is the summary: sim_minutes, steps, falls,
+updates_accepted, updates_rejected (by reason), trajectories_executed_invalid (accepted
+trajectories whose generator info did not say validation ok), zmp_outside_support_share,
+node_crashes, real_time_factor.
+
+The module is also the fault-test harness (test/test_rel_faults.py): ``System`` runs a
+scenario with a hook called every loop (kill, stop or restart nodes), ``run`` returns the
+summary.
+"""
+
+import argparse
+import json
+import math
+import os
+import random
+import signal
+import sys
+import time
+
+import h7_description as h7
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from std_msgs.msg import String
+
+from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from h7_sim_bridge.walking_demo import Monitor, Segment, summarize
+
+#: Arm presets the random teleop picks from (one unknown name: must be ignored).
+ARM_PRESETS = ("arms_down", "arms_forward", "right_hand_raised", "carrying", "no_such_preset")
+
+
+def random_scenario(minutes, seed):
+    """Seeded random teleop: Segments covering ``minutes`` of simulated time, starting with
+    1 s of standing and ending with a 5 s stop."""
+    rng = random.Random(seed)
+    segs = [Segment(1.0, label="stand")]
+    total, target = 1.0, minutes * 60.0 - 5.0
+    torso, arms, payload = (0.0, 0.0, 0.0), "arms_down", 0.0
+    while total < target:
+        dur = min(rng.uniform(1.0, 6.0), max(target - total, 0.5))
+        r = rng.random()
+        if r < 0.15:
+            vx = vy = wz = 0.0                                  # stop (and later restart)
+            label = "stop"
+        elif r < 0.25:
+            # Far beyond the range (the planner clamps); sometimes absurd.
+            scale = rng.choice((2.0, 10.0))
+            vx, vy, wz = (rng.uniform(-0.25, 0.4) * scale, rng.uniform(-0.2, 0.2) * scale,
+                          rng.uniform(-0.6, 0.6) * scale)
+            label = "beyond range"
+        else:
+            vx, vy, wz = (rng.uniform(-0.15, 0.3), rng.uniform(-0.12, 0.12),
+                          rng.uniform(-0.4, 0.4))
+            label = "walk"
+        cycle = rng.uniform(0.7, 2.0)
+        if rng.random() < 0.3:
+            torso = (rng.uniform(-0.25, 0.25), rng.uniform(-0.3, 0.3), rng.uniform(-0.35, 0.35))
+            if rng.random() < 0.5:
+                torso = (0.0, 0.0, 0.0)
+        if rng.random() < 0.25:
+            arms = rng.choice(ARM_PRESETS)
+        if rng.random() < 0.2:
+            payload = 0.0 if payload > 0.0 else round(rng.uniform(0.5, 2.5), 2)
+        segs.append(Segment(round(dur, 3), round(vx, 4), round(vy, 4), round(wz, 4),
+                            round(cycle, 3), label, tuple(round(a, 4) for a in torso), arms,
+                            payload))
+        total += dur
+    segs.append(Segment(5.0, 0.0, 0.0, 0.0, 1.0, "final stop", (0.0, 0.0, 0.0), "arms_down",
+                        0.0))
+    return tuple(segs)
+
+
+class SoakMonitor(Monitor):
+    """walking_demo's Monitor plus what a soak needs: every generator info (validation per
+    trajectory id), accepted ids, phases and contact diagnostics."""
+
+    def __init__(self, scenario):
+        super().__init__(scenario)
+        self.info_validation = {}     # trajectory_id -> "validation" value of its info
+        self.accepted_ids = []
+        self.phases = []              # (sim time, wall time, phase) on every change
+        self.contact_events = []      # (sim time, ground links other than feet, self coll.)
+        self.watchdog_events = []     # (sim time, wall time, level, message)
+        self.diag_events = []         # (sim time, name, level, values) of manager decisions
+        self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", self._on_info,
+                                 50)
+        self.create_subscription(String, "/walking/phase", self._on_phase, 10)
+
+    def _on_info(self, msg):
+        values = {kv.key: kv.value for kv in msg.values}
+        tid = values.get("trajectory_id")
+        if tid and "validation" in values:
+            self.info_validation[tid] = values["validation"]
+
+    def _on_phase(self, msg):
+        if not self.phases or self.phases[-1][2] != msg.data:
+            self.phases.append((self.now, time.monotonic(), msg.data))
+
+    def _on_diag(self, msg):
+        super()._on_diag(msg)
+        for st in msg.status:
+            values = {kv.key: kv.value for kv in st.values}
+            level = st.level[0] if isinstance(st.level, bytes) else st.level
+            if st.name == "h7_sim_bridge: contacts" and level != 0:
+                links = values.get("ground_links_other_than_feet", "")
+                self.contact_events.append((self.now, links,
+                                            values.get("leg_self_collisions", "")))
+            elif st.name == "trajectory_manager: accepted":
+                self.accepted_ids.append(values.get("trajectory_id", ""))
+            elif st.name == "trajectory_manager: watchdog":
+                self.watchdog_events.append((self.now, time.monotonic(), level, st.message))
+            if st.name.startswith("trajectory_manager: "):
+                self.diag_events.append((self.now, st.name.split(": ")[1], level, values))
+
+    def moved_between(self, t_from, t_to):
+        """Distance [m] the root travelled (path length) between two sim times."""
+        pts = [(x, y) for (t, x, y, *_) in self.odom if t_from <= t <= t_to]
+        return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(pts, pts[1:]))
+
+
+class System:
+    """The walking system of one run: nodes, monitor, expected deaths; a context manager
+    that stops every process it started, also on failure."""
+
+    def __init__(self, scenario, out_dir, extra_params=None, record=False, domain_id=None,
+                 log=print):
+        self.scenario = tuple(scenario)
+        self.out_dir = out_dir
+        self.log = log
+        os.makedirs(out_dir, exist_ok=True)
+        self.domain = domain_id if domain_id is not None else private_domain_id()
+        self.specs = {}
+        for s in WALKING_NODES:
+            params = dict((extra_params or {}).get(s.name, {}))
+            self.specs[s.name] = NodeSpec(s.name, s.module, s.package, s.config, params)
+        self.bag = os.path.join(out_dir, "walk.mcap")
+        if record:
+            if os.path.exists(self.bag):
+                os.remove(self.bag)
+            self.specs["recorder"] = NodeSpec("recorder", "trajectory_manager.recorder_node",
+                                              "trajectory_manager", "recorder.yaml",
+                                              {"output": os.path.abspath(self.bag)})
+        self.group = NodeGroup(self.specs.values(), self.domain, os.path.join(out_dir, "logs"))
+        self.expected_down = set()    # nodes the caller killed or stopped on purpose
+        self.crashes = []             # (name, exit code, sim time) of unexpected exits
+        self.mon = None
+        self.sim0 = self.wall0 = None
+
+    # -- faults -------------------------------------------------------------------------
+    def kill(self, name, sig=signal.SIGKILL):
+        self.expected_down.add(name)
+        self.group.kill(name, sig)
+        self.log(f"soak: {name} killed ({sig.name}) at script time {self.script_time:.2f} s")
+
+    def restart(self, name):
+        self.group.start(self.specs[name])
+        self.expected_down.discard(name)
+        self.log(f"soak: {name} restarted at script time {self.script_time:.2f} s")
+
+    def signal(self, name, sig):
+        os.killpg(self.group.procs[name].pid, sig)
+
+    @property
+    def script_time(self):
+        return self.mon.script_time if self.mon is not None else 0.0
+
+    # -- running ------------------------------------------------------------------------
+    def __enter__(self):
+        os.environ["ROS_DOMAIN_ID"] = str(self.domain)
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        try:
+            self.group.start_all()
+            rclpy.init()
+            self.mon = SoakMonitor(self.scenario)
+        except BaseException:
+            self.group.stop()
+            raise
+        self.wall0 = time.monotonic()
+        return self
+
+    def __exit__(self, *exc):
+        try:
+            if self.mon is not None:
+                self.mon.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            self.codes = self.group.stop()
+        return False
+
+    def _check_crashes(self):
+        for name, p in self.group.procs.items():
+            code = p.poll()
+            if code is not None and name not in self.expected_down and \
+                    name not in {c[0] for c in self.crashes}:
+                self.crashes.append((name, code, self.mon.now))
+                self.log(f"soak: node {name} exited with {code} at sim {self.mon.now:.2f} s")
+
+    def spin(self, until=None, hook=None, wall_timeout=None, stop_on_crash=True):
+        """Spin until script time ``until`` [s] (default: the scenario's end); ``hook(self)``
+        is called every loop. Returns False on a wall timeout or a crash."""
+        duration = sum(s.duration for s in self.scenario)
+        until = duration if until is None else until
+        deadline = time.monotonic() + (wall_timeout if wall_timeout is not None
+                                       else 90.0 + 6.0 * until)
+        while time.monotonic() < deadline:
+            rclpy.spin_once(self.mon, timeout_sec=0.02)
+            if self.sim0 is None and self.mon.now > 0:
+                self.sim0, self.wall0 = self.mon.now, time.monotonic()
+            if hook is not None:
+                hook(self)
+            self._check_crashes()
+            if self.crashes and stop_on_crash:
+                return False
+            if self.mon.t0 is not None and self.mon.script_time >= until:
+                return True
+        self.log(f"soak: wall timeout at script time {self.script_time:.2f} s")
+        return False
+
+    def summary(self):
+        """walking_demo's summary plus the soak fields."""
+        mon = self.mon
+        wall = time.monotonic() - (self.wall0 or time.monotonic())
+        sim = (mon.now - self.sim0) if self.sim0 is not None else 0.0
+        g = h7.leg_geometry()
+        s = summarize(mon, wall, sim, g.sole_length, g.sole_width)
+        ground = [(t, links) for t, links, _ in mon.contact_events if links]
+        if ground:
+            s.setdefault("fall_reasons", []).append(
+                f"links other than the soles on the ground at {ground[0][0]:.2f} s: "
+                f"{ground[0][1]}")
+        fell = bool(s.get("fell", True) or ground)
+        invalid = [tid for tid in mon.accepted_ids if mon.info_validation.get(tid) != "ok"]
+        inside = s.get("zmp_inside_support_share")
+        s.update({
+            "sim_minutes": sim / 60.0,
+            "steps": s.get("steps_walked", 0),
+            "falls": int(fell),
+            "fell": fell,
+            "ground_contacts_other_than_soles": ground,
+            "leg_self_collision_events": [(t, c) for t, _, c in mon.contact_events if c],
+            "trajectories_executed_invalid": len(invalid),
+            "invalid_ids": invalid,
+            "zmp_outside_support_share": None if inside is None else 1.0 - inside,
+            "node_crashes": len(self.crashes),
+            "crashes": self.crashes,
+            "nodes_alive": self.group.alive(),
+            "phases": mon.phases,
+            "domain_id": self.domain,
+        })
+        return s
+
+
+def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print):
+    """Run ``scenario`` with ``hook`` (see System.spin); returns the summary dict (also in
+    ``out_dir/summary.json``)."""
+    with System(scenario, out_dir, extra_params, record, log=log) as sysm:
+        finished = sysm.spin(hook=hook)
+        summary = sysm.summary()
+        summary["finished"] = finished
+    summary["exit_codes"] = sysm.codes
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1, default=str)
+    return summary
+
+
+SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_rejected",
+             "trajectories_executed_invalid", "zmp_outside_support_share", "node_crashes",
+             "real_time_factor")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=5.0, help="simulated minutes")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", action="store_true", help="last line: the summary as JSON")
+    parser.add_argument("--out", default="out/soak")
+    parser.add_argument("--record", action="store_true", help="record an MCAP bag")
+    args = parser.parse_args(argv)
+    scenario = random_scenario(args.minutes, args.seed)
+    log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
+    summary = run(scenario, args.out, record=args.record, log=log)
+    summary["seed"] = args.seed
+    out = {k: summary.get(k) for k in SOAK_KEYS}
+    out.update({"seed": args.seed, "fall_reasons": summary.get("fall_reasons", []),
+                "finished": summary["finished"], "out": args.out})
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for k, v in out.items():
+            print(f"{k}: {v}")
+    bad = out["falls"] or out["node_crashes"] or out["trajectories_executed_invalid"]
+    return 1 if bad or not summary["finished"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
