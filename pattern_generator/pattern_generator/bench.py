@@ -7,13 +7,15 @@ The main case: a forward walk of 0.2 m steps, one step per ``--step-cycle`` s (d
 20 % of the cycle), 3 steps (the commanded one, one more, the stopping step of 1.2 s) on the
 ``--dt`` grid, generated to connect at the mid double support of a previous trajectory, which
 is what every online update does. The first trajectory from standing is reported too.
-Generation time is wall time in this process, median of ``--repeat`` runs.
+Generation time is wall time in this process, median of ``--repeat`` runs after one warm-up;
+its CPU time is reported too (robust to other jobs on the machine).
 """
 
 import argparse
 import json
 import statistics
 import sys
+import time
 from dataclasses import replace
 
 import numpy as np
@@ -83,9 +85,12 @@ def run(cycle=1.0, dt=0.005, repeat=7, max_iterations=None, n_walk=2):
         cfg = replace(cfg, max_iterations=max_iterations)
     gen = PatternGenerator(cfg)
     first, conn, steps = connected_case(gen, cycle, n_walk=n_walk)
-    times = []
+    times, cpu = [], []
+    gen.generate(conn, steps)  # warm-up (first-call allocations)
     for _ in range(repeat):
+        c0 = time.process_time()
         traj = gen.generate(conn, steps)
+        cpu.append(time.process_time() - c0)
         times.append(traj.generation_time_s)
     out = _stats(traj)
     gt = statistics.median(times)
@@ -94,6 +99,10 @@ def run(cycle=1.0, dt=0.005, repeat=7, max_iterations=None, n_walk=2):
     out.update({
         "step_cycle_s": cycle, "dt_s": dt, "samples": int(traj.t.size),
         "generation_time_s": gt, "time_ratio": gt / traj.duration,
+        # CPU time of this process: the cost itself, unlike wall time not inflated when other
+        # jobs share the cores.
+        "generation_cpu_time_s": statistics.median(cpu),
+        "cpu_time_ratio": statistics.median(cpu) / traj.duration,
         "connection_position_jump": dq, "connection_velocity_jump": dv,
         "zmp_error_near_connection_max_mm": float(near.max() * 1e3),
         "from_standing": _stats(first),

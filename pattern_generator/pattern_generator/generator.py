@@ -38,6 +38,15 @@ LEG_COLUMNS = {
 }
 UPPER_BODY_JOINTS = tuple(n for n in h7.JOINT_NAMES if n not in h7.LEFT_LEG + h7.RIGHT_LEG)
 UPPER_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS])
+#: An upper-body move to a new target takes GeneratorConfig.upper_body_move_duration, or longer
+#: where needed for its peak speed (15/8 of the mean speed for the quintic smoothstep), plus
+#: that of a periodic motion, to stay below this share of each joint's velocity limit: the
+#: validation refuses a trajectory past the limit (right_hand_raised -> arms_down, 2.6 rad on
+#: the shoulder, would need 4.9 rad/s in 1 s against 3 rad/s), and the blend from the
+#: connection state adds a little on top.
+UPPER_BODY_SPEED_SHARE = 0.8
+#: Peak speed of smoothstep5 over its mean (d/ds of 10 s^3 - 15 s^4 + 6 s^5 at s = 1/2).
+SMOOTHSTEP5_PEAK = 15.0 / 8.0
 
 
 class PatternGenerator:
@@ -55,6 +64,8 @@ class PatternGenerator:
         self.inertias = np.stack([b.inertia for b in self.model.bodies])
         self.foot_body = {s: self.model.body_index(h7.FOOT_LINKS[s]) for s in ("l", "r")}
         self.legs = leg_bodies(self.model)
+        # The root and every body not in a leg, in topological order (root first).
+        self.upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
         # COM of the whole robot relative to base_link in the reset pose (root frame): the
         # offset between the pendulum's mass point and the torso in the first guess.
         q = h7.reset_pose_array()[None]
@@ -62,6 +73,7 @@ class PatternGenerator:
         com = com_positions(self.model, pos, rot)[0]
         self.com_offset = (self.masses[:, None] * com).sum(0) / self.masses.sum()
         self.hip_z_offset = self.hip_offset["l"][2]
+        self.upper_vmax = h7.joint_limit_arrays()[2][UPPER_COLUMNS]
 
     # ----------------------------------------------------------------------------------
     def generate(self, connection, steps, torso_posture=(0.0, 0.0, 0.0),
@@ -158,16 +170,17 @@ class PatternGenerator:
         are not legs (plus carried point masses on them): during the iterations they only
         translate with the root, so they are computed once per generation."""
         n = q.shape[0]
-        pos, rot = forward_kinematics(self.model, np.zeros((n, 3)), root_rot, q)
-        upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
-        com = com_positions(self.model, pos, rot)[:, upper]
-        extra = [pos[:, p.body] + rot[:, p.body] @ np.asarray(p.offset)
-                 for p in point_masses if p.body in upper]
+        upper = self.upper
+        pos, rot = forward_kinematics(self.model, np.zeros((n, 3)), root_rot, q, upper)
+        com = com_positions(self.model, pos, rot, upper)
+        slot = {b: i for i, b in enumerate(upper)}
+        extra = [pos[:, slot[p.body]] + rot[:, slot[p.body]] @ np.asarray(p.offset)
+                 for p in point_masses if p.body in slot]
         if extra:
             com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
-        spin = spin_momentum(rot[:, upper], self.inertias[upper], self.cfg.dt)
+        spin = spin_momentum(rot, self.inertias[upper], self.cfg.dt)
         masses = np.concatenate([self.masses[upper],
-                                 [p.mass for p in point_masses if p.body in upper]])
+                                 [p.mass for p in point_masses if p.body in slot]])
         return com, spin, masses
 
     def _zmp(self, root_pos, root_rot, q, point_masses, cache):
@@ -218,7 +231,12 @@ class PatternGenerator:
             raise ValueError(f"upper_body_motion must give ({t.size}, {start.shape[0]}) finite "
                              f"angles, got shape {wave.shape}")
         cfg = self.cfg
-        s = smoothstep5((t - cfg.upper_body_delay) / cfg.upper_body_move_duration)[:, None]
+        speed = UPPER_BODY_SPEED_SHARE * self.upper_vmax
+        if wave is not None and t.size > 1:
+            speed = speed - np.abs(np.diff(wave, axis=0)).max(0) / (t[1] - t[0])
+        need = SMOOTHSTEP5_PEAK * np.abs(goal - base) / np.maximum(speed, 1e-6)
+        duration = max(cfg.upper_body_move_duration, float(need.max(initial=0.0)))
+        s = smoothstep5((t - cfg.upper_body_delay) / duration)[:, None]
         path = base + s * (goal - base)
         if wave is not None:
             path = path + wave
