@@ -234,7 +234,10 @@ class PatternGenerator:
         speed = UPPER_BODY_SPEED_SHARE * self.upper_vmax
         if wave is not None and t.size > 1:
             speed = speed - np.abs(np.diff(wave, axis=0)).max(0) / (t[1] - t[0])
-        need = SMOOTHSTEP5_PEAK * np.abs(goal - base) / np.maximum(speed, 1e-6)
+        # The move covers goal - base when the connection state holds the same periodic
+        # offset, goal - start when it holds none: plan for the longer.
+        distance = np.maximum(np.abs(goal - base), np.abs(goal - start))
+        need = SMOOTHSTEP5_PEAK * distance / np.maximum(speed, 1e-6)
         duration = max(cfg.upper_body_move_duration, float(need.max(initial=0.0)))
         s = smoothstep5((t - cfg.upper_body_delay) / duration)[:, None]
         path = base + s * (goal - base)
