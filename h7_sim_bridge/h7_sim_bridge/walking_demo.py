@@ -1,12 +1,22 @@
 """The walking demo (``make demo``): the simulated H7 under scripted teleop, headless.
 
     python -m h7_sim_bridge.walking_demo --out out/demo [--gui] [--no-record] [--short]
+        [--variant walk|upper_body|payload|bottle] [--video]
 
 Starts the sim bridge (lockstep), trajectory manager, pattern generator, footprint planner and
 the MCAP recorder as separate processes on a private ROS_DOMAIN_ID, plays a teleop script on
-/cmd_vel and /walking/step_cycle (stand, walk forward, speed up, turn left, side-step right,
-walk backward, step cycles 0.8 s and 1.4 s, stop), watches the robot and writes
-``summary.json``, the bag ``walk.mcap`` and its plots into the output folder.
+/cmd_vel, /walking/step_cycle, /walking/torso_posture, /walking/arm_posture and
+/walking/payload, watches the robot and writes ``summary.json``, the bag ``walk.mcap`` and its
+plots into the output folder. Variants (scripts):
+
+- ``walk`` (default): stand, walk forward, speed up, turn left, side-step right, walk
+  backward, step cycles 0.8 s and 1.4 s, stop;
+- ``upper_body``: torso roll, pitch and yaw of +/-10 degrees, then the arm presets, while
+  walking (Figures 7-9);
+- ``payload``: a 1 kg load in the right hand, set and cleared while walking (Figure 10);
+- ``bottle``: walking while the right arm swings a 1 kg bottle at 1 Hz (Figure 10).
+
+``--video`` also writes ``walk.gif``: the recorded walk replayed kinematically (bag_video).
 """
 
 import argparse
@@ -29,6 +39,9 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
+from h7_description import JOINT_NAMES
+
+from . import upper_body_report as ubr
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 
 #: Standing height drop and tilt that count as a fall (the project's definition) [m, rad].
@@ -78,6 +91,68 @@ FULL_SCENARIO = (
     Segment(6.0, label="stop"),
 )
 
+#: 10 degrees [rad]: the torso posture commands of the upper-body scripts.
+D10 = math.radians(10.0)
+
+#: Figures 7-9: each torso angle +/-10 degrees while walking, then each arm preset.
+UPPER_BODY_SCENARIO = (
+    Segment(2.0, label="stand"),
+    Segment(3.0, 0.1, label="forward"),
+    Segment(4.0, 0.1, label="roll +10", torso=(D10, 0.0, 0.0)),
+    Segment(4.0, 0.1, label="roll -10", torso=(-D10, 0.0, 0.0)),
+    Segment(4.0, 0.1, label="pitch +10", torso=(0.0, D10, 0.0)),
+    Segment(4.0, 0.1, label="pitch -10", torso=(0.0, -D10, 0.0)),
+    Segment(4.0, 0.1, label="yaw +10", torso=(0.0, 0.0, D10)),
+    Segment(4.0, 0.1, label="yaw -10", torso=(0.0, 0.0, -D10)),
+    Segment(3.0, 0.1, label="upright"),
+    Segment(4.0, 0.1, label="arms forward", arms="arms_forward"),
+    Segment(4.0, 0.1, label="right hand raised", arms="right_hand_raised"),
+    Segment(4.0, 0.1, label="carrying", arms="carrying"),
+    Segment(4.0, 0.1, label="arms down", arms="arms_down"),
+    Segment(4.0, label="stop"),
+)
+
+#: The test's shorter version: two torso angles at a time, an arm preset switch with each.
+UPPER_BODY_SHORT_SCENARIO = (
+    Segment(1.0, label="stand"),
+    Segment(3.2, 0.1, label="roll +10 pitch -10 arms forward", torso=(D10, -D10, 0.0),
+            arms="arms_forward"),
+    Segment(3.2, 0.1, label="roll -10 pitch +10 right hand raised", torso=(-D10, D10, 0.0),
+            arms="right_hand_raised"),
+    Segment(3.2, 0.1, label="yaw +10 carrying", torso=(0.0, 0.0, D10), arms="carrying"),
+    Segment(3.2, 0.1, label="yaw -10 arms down", torso=(0.0, 0.0, -D10), arms="arms_down"),
+    Segment(3.5, label="stop"),
+)
+
+#: Figure 10: 1 kg in the right hand, set and cleared while walking (0.8 s steps).
+PAYLOAD_SCENARIO = (
+    Segment(1.0, label="stand", arms="carrying"),
+    Segment(2.4, 0.1, step_cycle=0.8, label="carrying, empty", arms="carrying"),
+    Segment(9.0, 0.1, step_cycle=0.8, label="carrying 1 kg", arms="carrying", payload_kg=1.0),
+    Segment(2.4, 0.1, step_cycle=0.8, label="load put down", arms="carrying"),
+    Segment(3.5, label="stop", arms="carrying"),
+)
+
+#: Figure 10's bottle: the right arm swings the 1 kg bottle at 1 Hz while walking.
+BOTTLE_SCENARIO = (
+    Segment(1.0, label="stand", arms="carrying"),
+    Segment(3.0, 0.1, label="carrying", arms="carrying", payload_kg=1.0),
+    Segment(12.0, 0.1, label="shaking the bottle", arms="shake_bottle", payload_kg=1.0),
+    Segment(3.0, 0.1, label="carrying again", arms="carrying", payload_kg=1.0),
+    Segment(4.0, label="stop", arms="carrying", payload_kg=1.0),
+)
+
+#: The generator node with the preset's periodic arm motions (until pattern_generator_node
+#: passes them itself; see bottle_demo).
+PERIODIC_ARMS_GENERATOR = "h7_sim_bridge.bottle_demo"
+
+VARIANTS = {
+    "walk": (FULL_SCENARIO, {}),
+    "upper_body": (UPPER_BODY_SCENARIO, {}),
+    "payload": (PAYLOAD_SCENARIO, {}),
+    "bottle": (BOTTLE_SCENARIO, {"pattern_generator": PERIODIC_ARMS_GENERATOR}),
+}
+
 SHORT_SCENARIO = (
     Segment(1.0, label="stand"),
     Segment(4.0, 0.12, label="forward"),
@@ -87,18 +162,31 @@ SHORT_SCENARIO = (
 )
 
 
-def command_at(scenario, t):
-    """The Segment in force at scenario time ``t`` [s] (the last one after the end)."""
+def segment_index_at(scenario, t):
+    """Index of the Segment in force at scenario time ``t`` [s] (the last one after the end)."""
     acc = 0.0
-    for seg in scenario:
+    for k, seg in enumerate(scenario):
         acc += seg.duration
         if t < acc:
-            return seg
-    return scenario[-1]
+            return k
+    return len(scenario) - 1
+
+
+def command_at(scenario, t):
+    """The Segment in force at scenario time ``t`` [s] (the last one after the end)."""
+    return scenario[segment_index_at(scenario, t)]
 
 
 def _yaw(q):
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _roll_pitch(q):
+    """Roll and pitch [rad] of a quaternion (ZYX: R = Rz(yaw) Ry(pitch) Rx(roll), the
+    generator's convention)."""
+    roll = math.atan2(2.0 * (q.w * q.x + q.y * q.z), 1.0 - 2.0 * (q.x * q.x + q.y * q.y))
+    pitch = math.asin(max(-1.0, min(1.0, 2.0 * (q.w * q.y - q.z * q.x))))
+    return roll, pitch
 
 
 def _tilt(q):
@@ -117,6 +205,10 @@ class Monitor(Node):
         self.t0 = None                 # sim time the script started
         self.now = 0.0
         self.odom = []                 # (t, x, y, z, yaw, tilt)
+        self.rpy = []                  # (t, roll, pitch, yaw) of the measured root
+        self.joint_states = []         # (t, (36,) measured positions)
+        self.segment_starts = []       # (sim time, segment index) of every segment change
+        self._segment = None
         self.fell = False
         self.fall_reasons = []
         self.zmp_meas = []             # (t, x, y)
@@ -131,7 +223,9 @@ class Monitor(Node):
         self.executed = []
         self.root_paths = {}           # start time ns -> (end x, y, yaw) of the planned root
         self.root_samples = {}         # start time ns -> (M, 3) t, x, y of the planned root
+        self.root_rpy = {}             # start time ns -> (M, 4) t, roll, pitch, yaw planned
         self.landings = {}             # start time ns -> landing times of its footprints
+        self.landing_poses = {}        # start time ns -> [(t, side, x, y, yaw)] of them
         self.accepted_starts = []      # start time ns of every accepted trajectory
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
         self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
@@ -151,6 +245,7 @@ class Monitor(Node):
         self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
         self.create_subscription(Path, "/walking/footprints", self._on_footprints, 10)
         self.create_subscription(JointState, "/walking/executed", self._on_executed, 50)
+        self.create_subscription(JointState, "/joint_states", self._on_joint_states, 50)
         self.create_subscription(Path, "/walking/root_trajectory", self._on_root_path, 10)
         self.create_subscription(Path, "/walking/planned_footprints", self._on_planned, 10)
         self.create_timer(0.05, self._on_timer)
@@ -163,7 +258,13 @@ class Monitor(Node):
 
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
-        self.odom.append((self._t(msg.header.stamp), p.x, p.y, p.z, _yaw(q), _tilt(q)))
+        t = self._t(msg.header.stamp)
+        self.odom.append((t, p.x, p.y, p.z, _yaw(q), _tilt(q)))
+        self.rpy.append((t, *_roll_pitch(q), _yaw(q)))
+
+    def _on_joint_states(self, msg):
+        if len(msg.position) == len(JOINT_NAMES) and list(msg.name) == list(JOINT_NAMES):
+            self.joint_states.append((self._t(msg.header.stamp), np.array(msg.position)))
 
     def _on_zmp_meas(self, msg):
         self.zmp_meas.append((self._t(msg.header.stamp), msg.point.x, msg.point.y))
@@ -202,11 +303,18 @@ class Monitor(Node):
                 self.rejected[reason] = self.rejected.get(reason, 0) + 1
             elif st.name == "pattern_generator: generation":
                 try:
-                    self.generation.append({k: float(values[k]) for k in (
+                    g = {k: float(values[k]) for k in (
                         "generation_time_s", "validation_time_s", "zmp_error_mean_mm",
-                        "zmp_error_max_mm", "iterations")})
+                        "zmp_error_max_mm", "iterations")}
                 except (KeyError, ValueError):
-                    pass
+                    continue
+                g["start_time"] = float(values.get("start_time", "nan"))
+                g["payload_kg"] = float(values.get("payload_kg", "0") or 0.0)
+                g["arm_posture"] = values.get("arm_posture", "")
+                g["trajectory_id"] = values.get("trajectory_id", "")
+                g["connected_to"] = values.get("connected_to", "")
+                g["validation"] = values.get("validation", "")
+                self.generation.append(g)
 
     def _on_footprints(self, msg):
         self.footprint_times.append(self._t(msg.header.stamp))
@@ -218,10 +326,16 @@ class Monitor(Node):
             self.root_paths[key] = (end.position.x, end.position.y, _yaw(end.orientation))
             self.root_samples[key] = np.array([(self._t(p.header.stamp), p.pose.position.x,
                                                 p.pose.position.y) for p in msg.poses])
+            self.root_rpy[key] = np.array([(self._t(p.header.stamp),
+                                            *_roll_pitch(p.pose.orientation),
+                                            _yaw(p.pose.orientation)) for p in msg.poses])
 
     def _on_planned(self, msg):
         key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         self.landings[key] = [self._t(p.header.stamp) for p in msg.poses]
+        self.landing_poses[key] = [(self._t(p.header.stamp), p.header.frame_id[:1],
+                                    p.pose.position.x, p.pose.position.y,
+                                    _yaw(p.pose.orientation)) for p in msg.poses]
 
     def _accepted_keys(self, table):
         """Keys of ``table`` that belong to accepted trajectories, in start order."""
@@ -233,25 +347,36 @@ class Monitor(Node):
                     break
         return out
 
-    def planned_steps(self):
-        """Steps the accepted trajectories took: their landings before the next one took over
-        (all of the last one's)."""
-        keys = self._accepted_keys(self.landings)
-        steps = 0
+    def executed_landings(self):
+        """[(t, side, x, y, yaw)] of the landings the accepted trajectories made: theirs before
+        the next one took over (all of the last one's)."""
+        keys = self._accepted_keys(self.landing_poses)
+        out = []
         for i, k in enumerate(keys):
             until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
-            steps += sum(1 for t in self.landings[k] if t <= until + 1e-6)
-        return steps
+            out += [lp for lp in self.landing_poses[k] if lp[0] <= until + 1e-6]
+        return out
+
+    def planned_steps(self, start=-math.inf, end=math.inf):
+        """Steps the accepted trajectories took (landing times in [start, end] [s])."""
+        return sum(1 for lp in self.executed_landings() if start <= lp[0] <= end)
+
+    def _executed_series(self, table, width):
+        keys = self._accepted_keys(table)
+        parts = []
+        for i, k in enumerate(keys):
+            a = table[k]
+            until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
+            parts.append(a[a[:, 0] < until - 1e-9])
+        return np.concatenate(parts) if parts else np.zeros((0, width))
 
     def planned_root(self):
         """(M, 3) t, x, y of the executed plan's root: each accepted trajectory until the next."""
-        keys = self._accepted_keys(self.root_samples)
-        parts = []
-        for i, k in enumerate(keys):
-            a = self.root_samples[k]
-            until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
-            parts.append(a[a[:, 0] < until - 1e-9])
-        return np.concatenate(parts) if parts else np.zeros((0, 3))
+        return self._executed_series(self.root_samples, 3)
+
+    def planned_root_rpy(self):
+        """(M, 4) t, roll, pitch, yaw [rad] of the executed plan's root."""
+        return self._executed_series(self.root_rpy, 4)
 
     def planned_end(self):
         """Planned final root (x, y, yaw) of the last accepted trajectory, or None."""
@@ -271,7 +396,11 @@ class Monitor(Node):
             return
         if self.t0 is None:
             self.t0 = self.now
-        seg = command_at(self.scenario, self.now - self.t0)
+        index = segment_index_at(self.scenario, self.now - self.t0)
+        seg = self.scenario[index]
+        if index != self._segment:
+            self._segment = index
+            self.segment_starts.append((self.now, index))
         cmd = seg.command()
         if cmd != self.last_cmd:
             if self.last_cmd is None or cmd[:4] != self.last_cmd[:4]:
@@ -416,13 +545,44 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
     if len(mon.executed) > 2:
         q = np.array([e[1] for e in mon.executed])
         out["executed_joint_step_max_rad"] = float(np.abs(np.diff(q, axis=0)).max())
+    out.update(upper_body_summary(mon))
+    return out
+
+
+def upper_body_summary(mon):
+    """Torso posture and arm tracking, payload ZMP errors and steps carried (upper_body_report)."""
+    end = mon.now
+    windows = ubr.segment_windows(mon.segment_starts, mon.scenario, end)
+    if not windows:
+        return {}
+    landings = mon.executed_landings()
+    measured = np.array(mon.rpy) if mon.rpy else np.zeros((0, 4))
+    out = {"torso_tracking": ubr.torso_tracking(windows, mon.scenario, measured,
+                                                mon.planned_root_rpy(), landings)}
+    ex_t = np.array([e[0] for e in mon.executed])
+    ex_q = np.array([e[1] for e in mon.executed]) if mon.executed else np.zeros((0, 36))
+    js_t = np.array([e[0] for e in mon.joint_states])
+    js_q = np.array([e[1] for e in mon.joint_states]) if mon.joint_states else \
+        np.zeros((0, 36))
+    out["arm_tracking"] = ubr.arm_tracking(windows, mon.scenario, ex_t, ex_q, js_t, js_q)
+    if mon.generation:
+        out["payload_generation"] = ubr.payload_generation(mon.generation)
+    carried = []
+    for mass, t0, t1 in ubr.payload_windows(windows, mon.scenario):
+        carried.append({"payload_kg": mass, "start": t0, "end": t1,
+                        "steps": mon.planned_steps(t0, t1),
+                        "foot_liftoffs_measured": ubr.liftoffs(mon.contacts, t0, t1,
+                                                               LIFT_FORCE, CONTACT_FORCE)})
+    out["payload_carried"] = carried
     return out
 
 
 def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, domain_id=None,
-        extra_params=None, timeout_factor=6.0, log=print):
+        extra_params=None, timeout_factor=6.0, log=print, modules=None, video=False):
     """Run the system through ``scenario``; returns the summary dict (also written to
-    ``out_dir/summary.json``)."""
+    ``out_dir/summary.json``). ``modules``: {node name: module} run in place of a node's
+    own module (same parameters). ``video`` (needs ``record``): also render the bag to
+    ``out_dir/walk.gif``."""
     import h7_description as h7
 
     os.makedirs(out_dir, exist_ok=True)
@@ -434,7 +594,8 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         params = dict((extra_params or {}).get(s.name, {}))
         if s.name == "h7_sim_bridge" and gui:
             params["gui"] = True
-        specs.append(NodeSpec(s.name, s.module, s.package, s.config, params))
+        module = (modules or {}).get(s.name, s.module)
+        specs.append(NodeSpec(s.name, module, s.package, s.config, params))
     bag = os.path.join(out_dir, "walk.mcap")
     if record:
         if os.path.exists(bag):
@@ -484,6 +645,13 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
             summary["plots"] = sorted(os.listdir(os.path.join(out_dir, "plots")))
         except Exception as exc:  # noqa: BLE001 - plots are a convenience; keep the summary
             summary["plots_error"] = repr(exc)
+        if video:
+            try:
+                from .bag_video import render_bag
+
+                summary["video"] = render_bag(bag, os.path.join(out_dir, "walk.gif"))
+            except Exception as exc:  # noqa: BLE001 - as the plots
+                summary["video_error"] = repr(exc)
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=2)
     return summary
@@ -495,13 +663,28 @@ def main(argv=None):
     parser.add_argument("--gui", action="store_true", help="open the PyBullet window")
     parser.add_argument("--no-record", action="store_true", help="do not record a bag")
     parser.add_argument("--short", action="store_true", help="the short test scenario")
+    parser.add_argument("--variant", choices=sorted(VARIANTS), default="walk",
+                        help="which script (see the module docstring)")
+    parser.add_argument("--video", action="store_true",
+                        help="also write walk.gif (replay of the bag, PyBullet TinyRenderer)")
     args = parser.parse_args(argv)
-    summary = run(SHORT_SCENARIO if args.short else FULL_SCENARIO, args.out,
-                  record=not args.no_record, gui=args.gui)
+    scenario, modules = VARIANTS[args.variant]
+    if args.short:
+        scenario = {"walk": SHORT_SCENARIO, "upper_body": UPPER_BODY_SHORT_SCENARIO}.get(
+            args.variant, scenario)
+    summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
+                  modules=modules, video=args.video)
     keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
             "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
-            "generation_time_ms_max", "real_time_factor")
+            "generation_time_ms_max", "real_time_factor", "video")
     print(json.dumps({k: summary.get(k) for k in keys}))
+    tt, at = summary.get("torso_tracking", {}), summary.get("arm_tracking", {})
+    print(json.dumps({"torso_error_max_deg": [tt.get(f"{n}_error_max_deg")
+                                              for n in ("roll", "pitch", "yaw")],
+                      "arm_measured_error_max_rad": at.get("measured_error_max_rad"),
+                      "executed_arm_step_max_rad": at.get("executed_arm_step_max_rad"),
+                      "payload_generation": summary.get("payload_generation"),
+                      "payload_carried": summary.get("payload_carried")}))
     return 1 if summary.get("fell", True) else 0
 
 
