@@ -25,8 +25,9 @@ _log = logging.getLogger(__name__)
 
 #: Frames per second of simulated time in the GIF.
 DEFAULT_FPS = 10.0
-#: The camera: looking at the robot's left side, a little from the front, following it.
-DEFAULT_CAMERA = Camera(width=320, height=240, distance=2.4, yaw=30.0, pitch=-12.0,
+#: The camera: looking at the robot's right side (where a payload is carried), a little from
+#: the front, following it.
+DEFAULT_CAMERA = Camera(width=320, height=240, distance=2.4, yaw=135.0, pitch=-12.0,
                         target_height=0.55)
 #: Colour of the drawn payload (the simulator's sphere colour).
 PAYLOAD_RGBA = (0.9, 0.3, 0.1, 1.0)
@@ -83,6 +84,9 @@ def render_bag(bag, out, fps=DEFAULT_FPS, camera=DEFAULT_CAMERA, max_frames=None
     times = np.arange(t0, t1, 1.0 / fps)
     if max_frames is not None:
         times = times[:max_frames]
+    # Measured angles may sit a hair outside the joint ranges (servo overshoot at a stop).
+    lower, upper, _, _ = hd.joint_limit_arrays()
+    js_q = np.clip(js_q, lower, upper)
     backend = PyBulletBackend()
     c = backend.client_id
     links = backend.link_names()

@@ -209,10 +209,9 @@ def payload_generation(generation):
         if gs:
             out[name]["zmp_error_mean_mm_max"] = max(g["zmp_error_mean_mm"] for g in gs)
             out[name]["zmp_error_max_mm_max"] = max(g["zmp_error_max_mm"] for g in gs)
-    out["switch"]["trajectories"] = [
-        {"start_time": g["start_time"], "payload_kg": g["payload_kg"],
-         "zmp_error_mean_mm": g["zmp_error_mean_mm"], "zmp_error_max_mm": g["zmp_error_max_mm"]}
-        for g in groups["switch"]]
+        out[name]["trajectories"] = [
+            {k: g[k] for k in ("start_time", "connected_to", "payload_kg", "arm_posture",
+                               "zmp_error_mean_mm", "zmp_error_max_mm")} for g in gs]
     return out
 
 

@@ -128,7 +128,7 @@ UPPER_BODY_SHORT_SCENARIO = (
 PAYLOAD_SCENARIO = (
     Segment(1.0, label="stand", arms="carrying"),
     Segment(2.4, 0.1, step_cycle=0.8, label="carrying, empty", arms="carrying"),
-    Segment(9.0, 0.1, step_cycle=0.8, label="carrying 1 kg", arms="carrying", payload_kg=1.0),
+    Segment(9.6, 0.1, step_cycle=0.8, label="carrying 1 kg", arms="carrying", payload_kg=1.0),
     Segment(2.4, 0.1, step_cycle=0.8, label="load put down", arms="carrying"),
     Segment(3.5, label="stop", arms="carrying"),
 )
