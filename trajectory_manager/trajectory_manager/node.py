@@ -346,6 +346,14 @@ class TrajectoryManagerNode(Node):
     def _update(self):
         now = self._now()
         wall = time.monotonic()
+        hold = self._hold_at(wall)
+        if hold is not None and now >= hold - self.manager_params.stream.lookahead:
+            # Lockstep: the simulator has run up to the references held back for an open
+            # request and waits for us, so its silence is ours, not lost feedback (bounded by
+            # generation_wait_timeout). Without this, any hold longer than
+            # feedback_timeout_wall (a slow or dead generator) tripped safe_stop, which then
+            # dropped the answer the hold was waiting for.
+            self.manager.feedback(now, wall)
         for req in self.manager.update(now, wall):
             self._request_wall[round(req.t2 * 1e6)] = wall
             self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
