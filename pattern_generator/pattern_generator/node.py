@@ -19,6 +19,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PoseStamped, Vector3
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
+from sensor_msgs.msg import JointState
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -32,6 +33,8 @@ from .connection import connection_state
 from .errors import PatternGeneratorError
 from .footprints import Footprint, Step
 from .generator import PatternGenerator, generate_from_standing, standing_state
+from .kinematics import forward_kinematics, load_robot_model
+from .rotations import matrix_to_rpy
 from .upper_body import InvalidPayload, UnknownPreset, payload_point_mass, preset_target
 from .validation import ValidationMargins, validate
 
@@ -142,6 +145,18 @@ def steps_from_plan(footprints, t2, cfg, ds_share):
     return steps
 
 
+def standing_from_joints(t2, q):
+    """Standing ConnectionState at ``t2`` [s] for joint positions ``q`` (36,) [rad] with both
+    soles flat on the ground: the root at the origin of odom with yaw 0 and the roll and pitch
+    that put the left sole flat (a generator that restarted knows the pose, not the place)."""
+    model = load_robot_model()
+    _, rot = forward_kinematics(model, np.zeros((1, 3)), np.eye(3)[None], q[None])
+    sole = rot[0, model.body_index(h7.FOOT_LINKS["l"])]
+    rpy = matrix_to_rpy(sole.T[None])[0]
+    rpy[2] = 0.0
+    return standing_state(t2, q=q, root_rpy=rpy)
+
+
 class PatternGeneratorNode(Node):
     """Generates, validates and publishes the trajectory for every generation request."""
 
@@ -178,6 +193,8 @@ class PatternGeneratorNode(Node):
         self.create_subscription(InertiaStamped, "/walking/payload", g(self._on_payload), QUEUE)
         self.create_subscription(DiagnosticArray, "/diagnostics", g(self._on_diagnostics),
                                  QoSProfile(depth=50))
+        self.executed_q = None                # last /walking/executed positions (36,) [rad]
+        self.create_subscription(JointState, "/walking/executed", g(self._on_executed), QUEUE)
         self.pub_plan = self.create_publisher(Path, "/walking/plan_request", QUEUE)
         self.pub_traj = self.create_publisher(JointTrajectory, "/walking/joint_trajectory", QUEUE)
         self.pub_info = self.create_publisher(DiagnosticStatus, "/walking/trajectory_info", QUEUE)
@@ -310,10 +327,22 @@ class PatternGeneratorNode(Node):
                     if kv.key == "trajectory_id" and kv.value in self.trajectories:
                         self.accepted = kv.value
 
+    def _on_executed(self, msg):
+        q = np.asarray(msg.position, float)
+        if list(msg.name) != list(h7.JOINT_NAMES) or q.shape != (len(h7.JOINT_NAMES),) \
+                or not np.all(np.isfinite(q)):
+            self._warn(f"/walking/executed with {len(msg.name)} names, {q.size} positions "
+                       "(not JOINT_NAMES, or not finite): ignored", key="executed")
+            return
+        self.executed_q = q
+
     def _standing_at(self, t2, traj=None):
         """Standing state at t2: the end of ``traj`` (default: the last accepted trajectory),
-        or the start pose."""
+        else the pose the manager executes (/walking/executed: after a restart of this node),
+        else the start pose."""
         traj = traj if traj is not None else self.trajectories.get(self.accepted)
+        if traj is None and self.executed_q is not None:
+            return standing_from_joints(t2, self.executed_q)
         if traj is None:
             return replace(self.initial_standing, time=t2)
         k = -1
