@@ -5,6 +5,8 @@ Not a benchmark itself; ``loop_timing.py`` and ``latency.py`` use it.
 
 import math
 import os
+import signal
+import sys
 import time
 
 import numpy as np
@@ -122,6 +124,8 @@ def run_system(schedule, duration, out_dir, sim_params=None, manager_params=None
             params.update(manager_params or {})
         specs.append(NodeSpec(s.name, s.module, s.package, s.config, params))
     group = NodeGroup(specs, domain, os.path.join(out_dir, "logs"))
+    # SIGTERM must unwind through the finally below, which stops every node process.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     rclpy.init()
     probe = Probe(schedule)
     wall0 = None
