@@ -210,8 +210,9 @@ def payload_generation(generation):
             out[name]["zmp_error_mean_mm_max"] = max(g["zmp_error_mean_mm"] for g in gs)
             out[name]["zmp_error_max_mm_max"] = max(g["zmp_error_max_mm"] for g in gs)
         out[name]["trajectories"] = [
-            {k: g[k] for k in ("start_time", "connected_to", "payload_kg", "arm_posture",
-                               "zmp_error_mean_mm", "zmp_error_max_mm")} for g in gs]
+            {k: g.get(k) for k in ("start_time", "connected_to", "steps", "payload_kg",
+                                   "arm_posture", "zmp_error_mean_mm", "zmp_error_max_mm")}
+            for g in gs]
     return out
 
 

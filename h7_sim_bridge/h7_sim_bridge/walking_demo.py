@@ -314,6 +314,10 @@ class Monitor(Node):
                 g["trajectory_id"] = values.get("trajectory_id", "")
                 g["connected_to"] = values.get("connected_to", "")
                 g["validation"] = values.get("validation", "")
+                try:
+                    g["steps"] = int(values.get("steps", "0"))
+                except ValueError:
+                    g["steps"] = 0
                 self.generation.append(g)
 
     def _on_footprints(self, msg):
