@@ -92,6 +92,7 @@ class SoakMonitor(Monitor):
         self.contact_events = []      # (sim time, ground links other than feet, self coll.)
         self.watchdog_events = []     # (sim time, wall time, level, message)
         self.diag_events = []         # (sim time, name, level, values) of manager decisions
+        self.sim_status = {}          # values of the last 'h7_sim_bridge: status'
         self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", self._on_info,
                                  50)
         self.create_subscription(String, "/walking/phase", self._on_phase, 10)
@@ -117,6 +118,8 @@ class SoakMonitor(Monitor):
                                             values.get("leg_self_collisions", "")))
             elif st.name == "trajectory_manager: accepted":
                 self.accepted_ids.append(values.get("trajectory_id", ""))
+            elif st.name == "h7_sim_bridge: status":
+                self.sim_status = values
             elif st.name == "trajectory_manager: watchdog":
                 self.watchdog_events.append((self.now, time.monotonic(), level, st.message))
             if st.name.startswith("trajectory_manager: "):
