@@ -141,27 +141,3 @@ def test_bottle_swing_is_periodic_continuous_and_stable(core):
     swing = traj.q[:, j] - base
     assert swing.max() == pytest.approx(0.3, abs=0.01)
     assert swing.min() == pytest.approx(-0.3, abs=0.01)
-
-
-def test_periodic_generator_stand_in_adds_the_preset_motion():
-    """bottle_demo's node stand-in hands the current preset's motion to generate()."""
-    from h7_sim_bridge.bottle_demo import _WithPresetMotion
-
-    seen = {}
-
-    class Fake:
-        model = "model"
-
-        def generate(self, connection, steps, **kwargs):
-            seen.update(kwargs)
-            return "trajectory"
-
-    node = type("Node", (), {"arm_preset": "shake_bottle"})()
-    wrapped = _WithPresetMotion(Fake(), node)
-    assert wrapped.model == "model"
-    assert wrapped.generate(None, [], upper_body_target=None) == "trajectory"
-    wave = seen["upper_body_motion"](np.array([0.25]))
-    assert wave.shape == (1, 22) and wave.max() == pytest.approx(0.3)
-    node.arm_preset = "carrying"
-    wrapped.generate(None, [])
-    assert seen["upper_body_motion"] is None

@@ -142,15 +142,11 @@ BOTTLE_SCENARIO = (
     Segment(4.0, label="stop", arms="carrying", payload_kg=1.0),
 )
 
-#: The generator node with the preset's periodic arm motions (until pattern_generator_node
-#: passes them itself; see bottle_demo).
-PERIODIC_ARMS_GENERATOR = "h7_sim_bridge.bottle_demo"
-
 VARIANTS = {
     "walk": (FULL_SCENARIO, {}),
     "upper_body": (UPPER_BODY_SCENARIO, {}),
     "payload": (PAYLOAD_SCENARIO, {}),
-    "bottle": (BOTTLE_SCENARIO, {"pattern_generator": PERIODIC_ARMS_GENERATOR}),
+    "bottle": (BOTTLE_SCENARIO, {}),
 }
 
 SHORT_SCENARIO = (

@@ -35,7 +35,8 @@ from .footprints import Footprint, Step
 from .generator import PatternGenerator, generate_from_standing, standing_state
 from .kinematics import forward_kinematics, load_robot_model
 from .rotations import matrix_to_rpy
-from .upper_body import InvalidPayload, UnknownPreset, payload_point_mass, preset_target
+from .upper_body import (InvalidPayload, UnknownPreset, payload_point_mass, preset_motion,
+                         preset_target)
 from .validation import ValidationMargins, validate
 
 NODE_NAME = "pattern_generator"
@@ -437,6 +438,7 @@ class PatternGeneratorNode(Node):
             self._check_plan(plan, t2)
             steps = steps_from_plan(plan, t2, self.cfg, self.settings.double_support_share)
             kwargs = dict(torso_posture=self.posture, upper_body_target=self.upper_target,
+                          upper_body_motion=preset_motion(self.arm_preset),
                           payload=self.payload)
             if standing:
                 traj = generate_from_standing(self.gen, conn, steps, **kwargs)
