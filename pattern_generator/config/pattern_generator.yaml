@@ -25,6 +25,9 @@ pattern_generator:
     max_request_lead: 5.0
     # Trajectories kept to connect to.
     history: 8
+    # A plan request unanswered this long [s, wall time] is refused as no_footprints (the
+    # planner is gone; in lockstep simulated time waits for our answer).
+    footprint_timeout_wall: 0.5
     # At most one log line per kind of warning in this period [s].
     log_throttle: 2.0
     # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and

@@ -69,6 +69,8 @@ class NodeSettings:
     max_request_lead: float = 5.0
     #: Trajectories kept to connect to (the executing one and its successors).
     history: int = 8
+    #: A plan request unanswered this long (wall time) is refused as no_footprints [s].
+    footprint_timeout_wall: float = 0.5
     #: At most one log line per kind of warning in this period [s] (wall).
     log_throttle: float = 2.0
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
@@ -391,7 +393,8 @@ class PatternGeneratorNode(Node):
             else:
                 self._refuse(t2, "no_planner")
             return
-        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = (conn, standing)
+        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = (conn, standing,
+                                                                          time.monotonic())
         req = Path()
         req.header.stamp = msg.stamp
         req.header.frame_id = "standing" if standing else "walking"
@@ -419,7 +422,7 @@ class PatternGeneratorNode(Node):
         pending = self.pending.pop(key, None)
         if pending is None:
             return  # an answer to a request that is gone (or to another generator)
-        conn, standing = pending
+        conn, standing, _ = pending
         t2 = _seconds(msg.header.stamp)
         if not msg.poses:
             if standing:
@@ -502,8 +505,12 @@ class PatternGeneratorNode(Node):
         for _, publish in due:
             publish()
         # Requests whose footprints never came: the answer would be late now.
-        for key, (conn, _) in list(self.pending.items()):
-            if now >= conn.time:
+        # Requests whose footprints never came: the answer would be late now, or the planner
+        # is gone (in lockstep the manager holds simulated time at t2 for our answer, so
+        # waiting for t2 alone would stall the simulation).
+        wall = time.monotonic()
+        for key, (conn, _, asked) in list(self.pending.items()):
+            if now >= conn.time or wall - asked > self.settings.footprint_timeout_wall:
                 self.pending.pop(key)
                 self._refuse(conn.time, "no_footprints")
 
