@@ -6,6 +6,7 @@ import math
 import pytest
 
 from h7_sim_bridge.walking_demo import SHORT_SCENARIO, run
+from walk_checks import assert_no_fall, assert_only_startup_misses
 
 
 @pytest.fixture(scope="module")
@@ -15,8 +16,7 @@ def summary(tmp_path_factory):
 
 
 def test_walks_without_falling(summary):
-    assert summary["fell"] is False, summary.get("fall_reasons")
-    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert_no_fall(summary)
     assert summary["steps_walked"] >= 8
     assert all(summary["nodes_alive_at_end"].values()), summary["nodes_alive_at_end"]
 
@@ -24,12 +24,7 @@ def test_walks_without_falling(summary):
 def test_updates_every_step_and_splices_seamlessly(summary):
     # One update per step of the 8 s walking part (about 1 s cycle), none refused.
     assert summary["updates_accepted"] >= 6
-    rejected = dict(summary["updates_rejected"])
-    # The manager's first standing requests can go out before the generator process has
-    # subscribed: those are reported "missing" (unanswered); nothing else may be dropped.
-    assert rejected.pop("missing", 0) <= 2
-    rejected = {k: v for k, v in rejected.items() if not k.startswith("stale")}
-    assert not rejected, rejected
+    assert_only_startup_misses(summary)
     assert summary["splice_position_jump_max_rad"] <= 1e-3
     assert summary["splice_velocity_jump_max_rad_s"] <= 0.05
 

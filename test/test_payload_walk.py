@@ -7,6 +7,7 @@ import pytest
 
 import h7_description as h7
 from h7_sim_bridge.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET, PAYLOAD_SCENARIO, run
+from walk_checks import assert_no_fall, assert_only_startup_misses
 
 #: The generator's accuracy criteria for trajectories away from a payload switch [mm].
 ZMP_MEAN_MM = 0.5
@@ -20,16 +21,12 @@ def summary(tmp_path_factory):
 
 
 def test_walks_ten_steps_carrying_the_load(summary):
-    assert summary["fell"] is False, summary.get("fall_reasons")
-    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert_no_fall(summary)
     (carried,) = summary["payload_carried"]
     assert carried["payload_kg"] == pytest.approx(1.0)
     assert carried["steps"] >= 10, carried
     assert carried["foot_liftoffs_measured"] >= 10, carried
-    rejected = dict(summary["updates_rejected"])
-    assert rejected.pop("missing", 0) <= 2
-    rejected = {k: v for k, v in rejected.items() if not k.startswith("stale")}
-    assert not rejected, rejected
+    assert_only_startup_misses(summary)
 
 
 def test_measured_zmp_inside_the_support_foot(summary):

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from h7_sim_bridge.walking_demo import UPPER_BODY_SHORT_SCENARIO, run
+from walk_checks import assert_no_fall, assert_only_startup_misses
 
 #: Measured torso roll/pitch/yaw offset within this of the command once the plan holds it
 #: [deg] (the issue's "within ~2 deg").
@@ -26,14 +27,10 @@ def summary(tmp_path_factory):
 
 
 def test_walks_through_the_posture_and_arm_changes(summary):
-    assert summary["fell"] is False, summary.get("fall_reasons")
-    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert_no_fall(summary)
     # 12.8 s of walking at 1 s per step: it kept walking through every change.
     assert summary["steps_walked"] >= 11
-    rejected = dict(summary["updates_rejected"])
-    assert rejected.pop("missing", 0) <= 2   # first standing requests before discovery
-    rejected = {k: v for k, v in rejected.items() if not k.startswith("stale")}
-    assert not rejected, rejected
+    assert_only_startup_misses(summary)
     assert all(summary["nodes_alive_at_end"].values()), summary["nodes_alive_at_end"]
 
 
