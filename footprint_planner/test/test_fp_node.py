@@ -14,6 +14,10 @@ from std_msgs.msg import Float64
 
 W0 = 0.176
 DOMAIN = private_domain()
+#: Wall time [s] given to the node to take in the inputs published before a plan request:
+#: /cmd_vel and the request travel on different topics, so without it a loaded machine can
+#: deliver the request first and the node (rightly) plans for the previous command.
+SETTLE_S = 0.3
 
 
 @pytest.fixture(scope="module")
@@ -67,6 +71,7 @@ def request(h, kind, swing="l", previous=None):
     msg.poses = [feet[swing], feet["r" if swing == "l" else "l"]]
     if previous is not None:
         msg.poses.append(previous)
+    h.spin_until(lambda: False, timeout=SETTLE_S)     # sim time stands still meanwhile
     h.replies.clear()
     h.req.publish(msg)
     stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
