@@ -26,8 +26,11 @@ pattern_generator:
     # Trajectories kept to connect to.
     history: 8
     # A plan request unanswered this long [s, wall time] is refused as no_footprints (the
-    # planner is gone; in lockstep simulated time waits for our answer).
-    footprint_timeout_wall: 0.5
+    # planner is gone; in lockstep simulated time waits for our answer, up to the manager's
+    # generation_wait_timeout of 2 s); meanwhile it is sent again every
+    # footprint_resend_wall [s] (a request can be lost while discovery is under way).
+    footprint_timeout_wall: 1.0
+    footprint_resend_wall: 0.2
     # At most one log line per kind of warning in this period [s].
     log_throttle: 2.0
     # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and
@@ -67,8 +70,9 @@ pattern_generator:
       start_double_support: 0.8
       # Blend of torso height/posture and joints from the connection state [s].
       transition_duration: 0.4
-      # Upper-body moves start this long after the connection and take this long [s].
-      upper_body_delay: 0.15
+      # Upper-body moves start this long after the connection and take this long [s]
+      # (a later start leaves less ZMP error where the new trajectory connects).
+      upper_body_delay: 0.5
       upper_body_move_duration: 1.0
       # Torso posture changes start this long after the connection [s].
       posture_delay: 0.15

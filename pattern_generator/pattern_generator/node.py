@@ -69,8 +69,11 @@ class NodeSettings:
     max_request_lead: float = 5.0
     #: Trajectories kept to connect to (the executing one and its successors).
     history: int = 8
-    #: A plan request unanswered this long (wall time) is refused as no_footprints [s].
-    footprint_timeout_wall: float = 0.5
+    #: A plan request unanswered this long (wall time) is refused as no_footprints [s]; it is
+    #: sent again every footprint_resend_wall [s] meanwhile (a request can be lost while the
+    #: planner's subscription is still being discovered; answers to the same t2 are the same).
+    footprint_timeout_wall: float = 1.0
+    footprint_resend_wall: float = 0.2
     #: At most one log line per kind of warning in this period [s] (wall).
     log_throttle: float = 2.0
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
@@ -393,8 +396,6 @@ class PatternGeneratorNode(Node):
             else:
                 self._refuse(t2, "no_planner")
             return
-        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = (conn, standing,
-                                                                          time.monotonic())
         req = Path()
         req.header.stamp = msg.stamp
         req.header.frame_id = "standing" if standing else "walking"
@@ -415,6 +416,9 @@ class PatternGeneratorNode(Node):
             ps.pose.position.x, ps.pose.position.y = p.x, p.y
             _quaternion(ps.pose.orientation, p.yaw)
             req.poses.append(ps)
+        asked = time.monotonic()
+        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = [conn, standing,
+                                                                          asked, asked, req]
         self.pub_plan.publish(req)
 
     def _on_footprints(self, msg):
@@ -422,7 +426,7 @@ class PatternGeneratorNode(Node):
         pending = self.pending.pop(key, None)
         if pending is None:
             return  # an answer to a request that is gone (or to another generator)
-        conn, standing, _ = pending
+        conn, standing = pending[:2]
         t2 = _seconds(msg.header.stamp)
         if not msg.poses:
             if standing:
@@ -504,15 +508,19 @@ class PatternGeneratorNode(Node):
         self.held = [h for h in self.held if h[0] > now]
         for _, publish in due:
             publish()
-        # Requests whose footprints never came: the answer would be late now.
         # Requests whose footprints never came: the answer would be late now, or the planner
         # is gone (in lockstep the manager holds simulated time at t2 for our answer, so
-        # waiting for t2 alone would stall the simulation).
+        # waiting for t2 alone would stall the simulation). Until then, ask again.
         wall = time.monotonic()
-        for key, (conn, _, asked) in list(self.pending.items()):
-            if now >= conn.time or wall - asked > self.settings.footprint_timeout_wall:
+        st = self.settings
+        for key, entry in list(self.pending.items()):
+            conn, _, asked, sent, req = entry
+            if now >= conn.time or wall - asked > st.footprint_timeout_wall:
                 self.pending.pop(key)
                 self._refuse(conn.time, "no_footprints")
+            elif wall - sent >= st.footprint_resend_wall:
+                entry[3] = wall
+                self.pub_plan.publish(req)
 
     # -- outputs ----------------------------------------------------------------------------
     def _values(self, traj, result, validation_time):
