@@ -43,8 +43,11 @@ class GeneratorConfig:
     #: the new plan [s].
     transition_duration: float = 0.4
     #: Upper-body (arm, neck, finger) moves to a new target start this long after the
-    #: connection, when the correction is free to act again, and take this long [s].
-    upper_body_delay: float = 0.15
+    #: connection, and take this long [s]. The torso's position and velocity at t2 belong to
+    #: the executing trajectory, which did not plan for the new move: the ZMP error this
+    #: leaves shrinks as exp(-delay / sqrt(z_c / g)) (0.25 s), about 0.7 mm mean at 0.15 s
+    #: and 0.3 mm at 0.5 s for arms_down -> carrying while walking.
+    upper_body_delay: float = 0.5
     upper_body_move_duration: float = 1.0
     #: Torso posture changes start this long after the connection [s] (they are reached at
     #: the next mid double support, as in the paper).

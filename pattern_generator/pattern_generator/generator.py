@@ -73,7 +73,9 @@ class PatternGenerator:
         com = com_positions(self.model, pos, rot)[0]
         self.com_offset = (self.masses[:, None] * com).sum(0) / self.masses.sum()
         self.hip_z_offset = self.hip_offset["l"][2]
-        self.upper_vmax = h7.joint_limit_arrays()[2][UPPER_COLUMNS]
+        lower, upper, vmax = h7.joint_limit_arrays()[:3]
+        self.upper_lower, self.upper_upper = lower[UPPER_COLUMNS], upper[UPPER_COLUMNS]
+        self.upper_vmax = vmax[UPPER_COLUMNS]
 
     # ----------------------------------------------------------------------------------
     def generate(self, connection, steps, torso_posture=(0.0, 0.0, 0.0),
@@ -105,8 +107,8 @@ class PatternGenerator:
         rpy = self._posture(t, tl, connection, posture)
         root_rot = rpy_to_matrix(rpy)
         q = np.zeros((n, len(h7.JOINT_NAMES)))
-        q[:, UPPER_COLUMNS] = self._upper_body(t, connection, upper_body_target,
-                                               upper_body_motion)
+        q[:, UPPER_COLUMNS], upper_wave, upper_goal = self._upper_body(
+            t, connection, upper_body_target, upper_body_motion)
         root_xy, _ = self._initial_xy(t, connection, zmp_des, root_rot)
         # From rest the centre of mass can only start moving if the ZMP first steps the other
         # way. During the first double support from standing the desired ZMP is therefore not
@@ -152,8 +154,9 @@ class PatternGenerator:
                                   else connection.time + tl.next_connection),
             steps=tuple(steps), timeline=tl, zmp_error_history=tuple(errors),
             generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
-            upper_body_target=q[-1, UPPER_COLUMNS].copy(), payload=point_masses,
-            connected_to=connection.trajectory_id)
+            upper_body_target=upper_goal, payload=point_masses,
+            connected_to=connection.trajectory_id,
+            upper_body_base=q[:, UPPER_COLUMNS] - upper_wave, upper_body_wave=upper_wave)
         return traj
 
     def com_of(self, state):
@@ -236,15 +239,55 @@ class PatternGenerator:
             speed = speed - np.abs(np.diff(wave, axis=0)).max(0) / (t[1] - t[0])
         # The move covers goal - base when the connection state holds the same periodic
         # offset, goal - start when it holds none: plan for the longer.
-        distance = np.maximum(np.abs(goal - base), np.abs(goal - start))
-        need = SMOOTHSTEP5_PEAK * distance / np.maximum(speed, 1e-6)
-        duration = max(cfg.upper_body_move_duration, float(need.max(initial=0.0)))
-        s = smoothstep5((t - cfg.upper_body_delay) / duration)[:, None]
-        path = base + s * (goal - base)
-        if wave is not None:
-            path = path + wave
-        return transition(t, start, conn.qd[UPPER_COLUMNS], conn.qdd[UPPER_COLUMNS], path,
-                          self.cfg.transition_duration)
+        planned = self._continued_upper_body(t, conn, goal)
+        if planned is not None:
+            path = planned
+        else:
+            distance = np.maximum(np.abs(goal - base), np.abs(goal - start))
+            need = SMOOTHSTEP5_PEAK * distance / np.maximum(speed, 1e-6)
+            duration = max(cfg.upper_body_move_duration, float(need.max(initial=0.0)))
+            s = smoothstep5((t - cfg.upper_body_delay) / duration)[:, None]
+            path = base + s * (goal - base)
+        wave = np.zeros_like(path) if wave is None else wave
+        old_wave = conn.upper_body_wave
+        m = 0 if old_wave is None else min(old_wave.shape[0], t.size)
+        if (planned is not None and old_wave is not None and old_wave.shape[1:] == wave.shape[1:]
+                and np.allclose(old_wave[:m], wave[:m], rtol=0.0, atol=1e-12)):
+            # The executing plan itself (same goal, same periodic motion): no blend needed,
+            # and a blend would add the difference of its one-sided derivative estimates.
+            q = path + wave
+        else:
+            q = transition(t, start, conn.qd[UPPER_COLUMNS], conn.qdd[UPPER_COLUMNS],
+                           path + wave, cfg.transition_duration)
+        # Several reset-pose joints sit exactly on a limit: keep the rounding of the blend
+        # (1e-15 rad) from stepping past it.
+        q = np.clip(q, self.upper_lower, self.upper_upper)
+        return q, wave, goal.copy()
+
+    def _continued_upper_body(self, t, conn, goal):
+        """The executing trajectory's upper-body plan (without periodic motion) from t2 on,
+        when it moves to the same goal, held at its end (blended into the goal); else None.
+
+        Restarting a move that is under way (a new delay and smoothstep from the current
+        posture) changes the arms' motion the executing torso path was planned for, and the
+        new trajectory then starts with a ZMP error it cannot remove: the torso's position
+        and velocity at t2 are fixed, and with them its divergent motion."""
+        plan = conn.upper_body_base
+        if (plan is None or conn.upper_body_goal is None or plan.shape[0] < 3
+                or plan.shape[1] != goal.shape[0]
+                or not np.allclose(conn.upper_body_goal, goal, rtol=0.0, atol=1e-9)):
+            return None
+        m = min(plan.shape[0], t.size)
+        path = np.empty((t.size, goal.shape[0]))
+        path[:m] = plan[:m]
+        if m < t.size:
+            dt = t[1] - t[0]
+            v = (plan[m - 1] - plan[m - 2]) / dt
+            a = (plan[m - 1] - 2 * plan[m - 2] + plan[m - 3]) / (dt * dt)
+            path[m:] = transition(t[m:], plan[m - 1], v, a,
+                                  np.broadcast_to(goal, (t.size - m, goal.shape[0])),
+                                  self.cfg.transition_duration)
+        return path
 
     def _initial_xy(self, t, conn, zmp_des, root_rot):
         """First guess of the torso's horizontal path: the linear inverted pendulum of the

@@ -22,6 +22,10 @@ class Trajectory:
     ik_ok: (N,) True where both legs reach their soles.
     next_connection_time: absolute time [s] of the mid double support after the first step
     (where the next trajectory connects), or None when the trajectory is only a stop.
+    upper_body_target: (U,) the upper-body goal [rad] this trajectory moves to (without any
+    periodic motion); upper_body_base: (N, U) its upper-body joints without the periodic
+    motion upper_body_wave (N, U) (zeros without one), which the next trajectory continues
+    when the goal stays the same.
     """
 
     t: np.ndarray
@@ -47,6 +51,8 @@ class Trajectory:
     payload: tuple = ()
     trajectory_id: str = ""
     connected_to: str = ""
+    upper_body_base: np.ndarray = None
+    upper_body_wave: np.ndarray = None
     joint_names: tuple = h7.JOINT_NAMES
     info: dict = field(default_factory=dict)
 
@@ -91,7 +97,11 @@ class ConnectionState:
     next_swing: the foot that swings first in the new trajectory.
     ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing).
     previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
-    torso_posture: (3,) roll, pitch, yaw offset [rad] in force; upper_body: (n,) target in force.
+    upper_body_goal: (U,) the executing trajectory's upper-body goal [rad], and
+    upper_body_base: (M, U) its planned upper-body joints without periodic motion from t2 on
+    (same grid), upper_body_wave: (M, U) its periodic motion: a trajectory with the same goal
+    continues that plan instead of starting the move again, so that its ZMP agrees with what
+    the executing torso path was planned for.
     """
 
     time: float
@@ -110,6 +120,9 @@ class ConnectionState:
     ds_duration: float = None
     previous_next_landing: object = None
     trajectory_id: str = ""
+    upper_body_goal: np.ndarray = None
+    upper_body_base: np.ndarray = None
+    upper_body_wave: np.ndarray = None
 
     @property
     def standing(self):

@@ -98,6 +98,39 @@ def test_torso_posture_and_arm_target_are_reached():
     assert np.abs(np.diff(traj.q, axis=0)).max() < 0.05
 
 
+def test_arm_preset_switch_while_walking_keeps_the_zmp_error_small():
+    """An arm preset arriving while walking (arms_down -> carrying), then kept: the switching
+    trajectory starts the move late enough, and the next one continues the executing plan's
+    arm motion instead of restarting it (restarting left 0.5-0.7 mm mean error that no
+    iteration removes: the torso's state at t2 was planned for the other arm motion)."""
+    from pattern_generator.connection import connection_state
+    from pattern_generator.upper_body import preset_target
+
+    st = standing_state()
+    traj = generate_from_standing(GEN, st, forward_steps(st.feet, "r", 2, 0.1, 0.8,
+                                                         cfg=GEN.cfg),
+                                  upper_body_target=preset_target("arms_down"))
+    upper = [h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS]
+    errors = []
+    for _ in range(3):
+        conn = connection_state(traj)
+        nxt = GEN.generate(conn, forward_steps(conn.feet, conn.next_swing, 2, 0.1, 0.8,
+                                               cfg=GEN.cfg),
+                           upper_body_target=preset_target("carrying"))
+        errors.append((nxt.zmp_error.mean(), nxt.zmp_error.max()))
+        if len(errors) > 1:
+            # The same goal: the arms follow the executing plan exactly where both exist.
+            k = traj.index_at(nxt.start_time)
+            m = min(traj.t.size - k, nxt.t.size)
+            assert np.abs(nxt.q[:m, upper] - traj.q[k:k + m, upper]).max() < 1e-9
+        traj = nxt
+    assert traj.q[-1, upper] == pytest.approx(preset_target("carrying"), abs=1e-9)
+    mean, peak = np.array(errors).T * 1e3
+    assert mean.max() <= 0.5, mean
+    assert peak.max() <= 5.0, peak
+    assert mean[1:].max() <= 0.35, mean        # a continuation is as accurate as plain walking
+
+
 def test_table1_three_steps_are_enough():
     rows = {r["steps"]: r for r in table1()}
     for key, tol in (("x_mm", 0.5), ("y_mm", 0.5), ("vx_mm_s", 2.0), ("vy_mm_s", 2.0)):
