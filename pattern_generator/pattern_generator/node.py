@@ -20,6 +20,7 @@ from geometry_msgs.msg import InertiaStamped, PoseStamped, Vector3
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
 from sensor_msgs.msg import JointState
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -208,7 +209,10 @@ class PatternGeneratorNode(Node):
         self.pub_zmp = self.create_publisher(Path, "/walking/desired_zmp", QUEUE)
         self.pub_fp = self.create_publisher(Path, "/walking/planned_footprints", QUEUE)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", QUEUE)
-        self.create_timer(0.01, g(self._on_timer))
+        # A steady (wall) timer: in lockstep the manager holds simulated time while it waits
+        # for our answer, so a sim-time timer would not fire to time out a lost plan request.
+        self.create_timer(0.01, g(self._on_timer),
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"pattern generator ready (dt {self.cfg.dt} s, "
                                f"{self.cfg.max_iterations} iterations max)")
 
