@@ -105,8 +105,11 @@ def test_large_arm_switch_is_slowed_to_the_velocity_limits():
     traj = generate_from_standing(gen, st, _steps(st.feet, "r"),
                                   upper_body_target=preset_target("right_hand_raised"))
     conn = connection_state(traj, traj.next_connection_time)
+    raised = gen.generate(conn, _steps(conn.feet, conn.next_swing),
+                          upper_body_target=preset_target("right_hand_raised"))
+    conn = connection_state(raised, raised.next_connection_time)
     j = h7.JOINT_NAMES.index("r_shoulder_pitch")
-    assert conn.q[j] < -2.0      # raised most of the way (the raise itself is slowed down)
+    assert conn.q[j] < -2.4      # raised (the raise itself is slowed down)
     down = gen.generate(conn, _steps(conn.feet, conn.next_swing),
                         upper_body_target=preset_target("arms_down"))
     assert validate(down, ValidationMargins()).ok
