@@ -9,7 +9,8 @@ One call to ``PatternGenerator.generate`` runs, on a uniform sample grid:
      limit h <= sqrt(l0^2 - a^2) (Figure 4); everything blended from the connection state;
   3. leg joints by analytic IK, the multibody ZMP of every link (Eq. 1), and the correction of
      Eqs. 4-6 added to the torso's horizontal path, repeated until the mean ZMP error is below
-     the tolerance or the iteration cap is reached.
+     the tolerance or the iteration cap is reached (the hip-height limit is evaluated again
+     on the torso path of the first correction).
 No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
 
@@ -140,6 +141,13 @@ class PatternGenerator:
             if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations:
                 break
             root_xy = root_xy + solve_correction(k, e, dt, fixed)
+            if it == 0:
+                # The first correction moves the torso by centimetres from the first guess the
+                # height limit was computed for: near the end of long steps that left a leg
+                # out of reach (no IK solution, knee speeds far past the limit). Once is
+                # enough; later corrections are millimetres, and a fixed height lets the last
+                # iterations converge on the same model.
+                root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
 
         root_pos = np.column_stack([root_xy, root_z])
         traj = Trajectory(
