@@ -62,9 +62,13 @@ pattern_generator:
       # Forward offset of the single-support desired ZMP from the sole centre [m].
       zmp_offset_x: 0.0
       # The stopping step: 1.2 s from mid double support to standing still (paper), with this
-      # single support and this time for the ZMP to move between the feet [s].
+      # single support and this time for the ZMP to move between the feet [s]. Its single
+      # support is at least stopping_swing_share [-] of the walking step's before it (so the
+      # stopping swing, about half a walking swing, is never faster; the stop then lasts
+      # longer than 1.2 s after steps with more than 1.0 s single support).
       stopping_step_duration: 1.2
       stopping_single_support: 0.5
+      stopping_swing_share: 0.5
       stopping_zmp_transfer: 0.3
       # Double support before the first step from standing [s].
       start_double_support: 0.8

@@ -23,6 +23,7 @@ import numpy as np
 from .config import GeneratorConfig
 from .connection import connection_state
 from .footprints import Footprint, Step
+from .gait import stopping_step
 from .generator import PatternGenerator, generate_from_standing, standing_state
 
 DS_SHARE = 0.2
@@ -41,8 +42,7 @@ def walk_steps(feet, first_swing, n_walk, length, cycle, cfg, dt):
         x = sup.x + (0.0 if last else length)
         y = sup.y + (0.176 if side == "l" else -0.176)
         fp = Footprint(side, x, y, 0.0)
-        steps.append(Step(fp, cfg.stopping_single_support, cfg.stopping_zmp_transfer) if last
-                     else Step(fp, cycle - ds, ds))
+        steps.append(stopping_step(fp, cfg, cycle - ds) if last else Step(fp, cycle - ds, ds))
         feet[side] = fp
         side = other
     return steps

@@ -33,8 +33,12 @@ class GeneratorConfig:
     zmp_offset_x: float = 0.0
     #: Duration of the stopping step, mid double support to standing still [s] (paper: 1.2).
     stopping_step_duration: float = 1.2
-    #: Single support of the stopping step [s].
+    #: Single support of the stopping step [s], and at least this share of the single support
+    #: of the walking step before it: the stopping swing covers about half a walking swing's
+    #: distance, so it is never faster than walking (after 1.6 s single supports, 0.5 s gave
+    #: knee speeds up to 6 rad/s over the limit; the stop then outlasts 1.2 s).
     stopping_single_support: float = 0.5
+    stopping_swing_share: float = 0.5
     #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
     stopping_zmp_transfer: float = 0.3
     #: Double support before the first step when starting from standing [s].

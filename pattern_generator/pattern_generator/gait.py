@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InvalidFootprint
-from .footprints import Footprint, other, wrap_angle
+from .footprints import Footprint, Step, other, wrap_angle
 from .profiles import smoothstep5
 
 DOUBLE, LEFT_SUPPORT, RIGHT_SUPPORT = 0, 1, 2
@@ -52,6 +52,14 @@ def sole_centre_zmp(fp, offset_x):
 def _q(t, dt):
     """Round a duration to the sample grid (so that connection times fall on samples)."""
     return round(t / dt) * dt
+
+
+def stopping_step(footprint, cfg, previous_single_support=0.0):
+    """The stopping Step onto ``footprint``: single support cfg.stopping_single_support [s],
+    or cfg.stopping_swing_share of the walking step's before it if longer."""
+    ss = max(cfg.stopping_single_support,
+             _q(cfg.stopping_swing_share * previous_single_support, cfg.dt))
+    return Step(footprint, ss, cfg.stopping_zmp_transfer)
 
 
 def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=None,

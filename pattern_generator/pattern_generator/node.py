@@ -33,6 +33,7 @@ from .config import GeneratorConfig
 from .connection import connection_state
 from .errors import PatternGeneratorError
 from .footprints import Footprint, Step
+from .gait import stopping_step
 from .generator import PatternGenerator, generate_from_standing, standing_state
 from .kinematics import forward_kinematics, load_robot_model
 from .rotations import matrix_to_rpy
@@ -137,14 +138,14 @@ def steps_from_plan(footprints, t2, cfg, ds_share):
     (d T / 2 on both feet, (1 - d) T on one, landing at the end of that): the cycle of each
     walking step is recovered from the landing times, its single support is (1 - d) T and the
     double support after it d (T + T_next) / 2. The last footprint is the stopping step, whose
-    timing is the generator's (GeneratorConfig.stopping_*).
+    timing is the generator's (GeneratorConfig.stopping_*, gait.stopping_step).
     """
     steps = []
     cycles = step_cycles(footprints, t2, ds_share)
     n = len(footprints)
     for k, (fp, _) in enumerate(footprints):
         if k == n - 1:
-            steps.append(Step(fp, cfg.stopping_single_support, cfg.stopping_zmp_transfer))
+            steps.append(stopping_step(fp, cfg, steps[-1].single_support if steps else 0.0))
             continue
         cycle = cycles[k]
         nxt = cycles[k + 1] if k + 1 < n - 1 else cycle

@@ -26,7 +26,13 @@ def test_connected_trajectory_follows_desired_zmp(cycle):
     # Iterating helped: the first guess was far worse.
     assert traj.zmp_error_history[0] > 10 * traj.zmp_error_history[-1]
     assert traj.ik_ok.all()
-    assert traj.duration == pytest.approx(2 * cycle + GEN.cfg.stopping_step_duration, abs=1e-9)
+    # The stop lasts 1.2 s, or longer after long steps: its single support is at least half
+    # theirs (2.0 s cycle: 0.2 s rest of double support + 0.8 + 0.3 s ZMP transfer + 1 sample).
+    cfg = GEN.cfg
+    stop_ss = max(cfg.stopping_single_support, cfg.stopping_swing_share * 0.8 * cycle)
+    stop = max(cfg.stopping_step_duration,
+               0.1 * cycle + stop_ss + cfg.stopping_zmp_transfer + cfg.dt)
+    assert traj.duration == pytest.approx(2 * cycle + stop, abs=1e-9)
     dq, dv = jumps(first, traj)
     assert dq <= 1e-9 and dv <= 1e-3
 
