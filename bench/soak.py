@@ -267,9 +267,16 @@ def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print
     """Run ``scenario`` with ``hook`` (see System.spin); returns the summary dict (also in
     ``out_dir/summary.json``)."""
     with System(scenario, out_dir, extra_params, record, log=log) as sysm:
-        finished = sysm.spin(hook=hook)
+        interrupted = False
+        try:
+            finished = sysm.spin(hook=hook)
+        except KeyboardInterrupt:
+            # Ctrl-C / SIGTERM: what ran so far is still a result; report it as unfinished.
+            finished, interrupted = False, True
+            log(f"soak: interrupted at script time {sysm.script_time:.2f} s")
         summary = sysm.summary()
         summary["finished"] = finished
+        summary["interrupted"] = interrupted
     summary["exit_codes"] = sysm.codes
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1, default=str)
@@ -281,6 +288,10 @@ SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_rejec
              "real_time_factor")
 
 
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--minutes", type=float, default=5.0, help="simulated minutes")
@@ -289,13 +300,15 @@ def main(argv=None):
     parser.add_argument("--out", default="out/soak")
     parser.add_argument("--record", action="store_true", help="record an MCAP bag")
     args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
     scenario = random_scenario(args.minutes, args.seed)
     log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
     summary = run(scenario, args.out, record=args.record, log=log)
     summary["seed"] = args.seed
     out = {k: summary.get(k) for k in SOAK_KEYS}
     out.update({"seed": args.seed, "fall_reasons": summary.get("fall_reasons", []),
-                "finished": summary["finished"], "out": args.out})
+                "finished": summary["finished"], "interrupted": summary["interrupted"],
+                "out": args.out})
     if args.json:
         print(json.dumps(out))
     else:
