@@ -186,7 +186,7 @@ class PatternGeneratorNode(Node):
         self.upper_target = None              # keep the current upper body
         self.arm_preset = "arms_down"
         self.payload = ()
-        self.pending = {}                     # t2 ns -> (ConnectionState, standing, wall time)
+        self.pending = {}                     # t2 ns -> [conn, standing, asked, sent, request]
         self.held = []                        # (release sim time, callable) for the delay hook
         self.counter = 0
         self._log_times = {}
