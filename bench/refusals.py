@@ -1,0 +1,188 @@
+"""Which commands the generator refuses: the soak's random teleop, chained through the planner,
+generator and validation cores step after step as the nodes chain them, without a simulator.
+
+    python bench/refusals.py [--minutes 3] [--seed 11] [--json] [--show 10]
+
+The same seeded scenario as ``bench/soak.py`` (velocities in and beyond the limits, step cycles
+0.7-2.0 s, torso postures clamped as the generator node clamps them, arm presets, payloads).
+Each walking trajectory connects to the last accepted one at its next connection time; a
+refused one leaves the executing trajectory to finish with its stop, and planning resumes from
+standing 0.25 s after its end (the manager asks every 0.25 s while the robot stands). It runs
+about 30 times faster than the soak, so limits can be studied in minutes. Last line with
+--json: generated, accepted, refused by first failing check, the ZMP errors of accepted
+trajectories, and the first ``--show`` refusals with their commands.
+"""
+
+import argparse
+import collections
+import json
+import os
+import sys
+from dataclasses import replace
+
+import numpy as np
+
+from footprint_planner.command import Command
+from footprint_planner.footprint import Footprint as PlannedFootprint
+from footprint_planner.footprint import FootPose, Stance
+from footprint_planner.planner import FootprintPlanner
+from pattern_generator.connection import connection_state
+from pattern_generator.footprints import Footprint
+from pattern_generator.generator import PatternGenerator, generate_from_standing, standing_state
+from pattern_generator.node import NodeSettings, steps_from_plan
+from pattern_generator.upper_body import (UnknownPreset, payload_point_mass, preset_motion,
+                                          preset_target)
+from pattern_generator.validation import ValidationMargins, validate
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from soak import random_scenario  # noqa: E402
+
+from h7_sim_bridge.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET  # noqa: E402
+
+#: The manager's standing request period [s] (a new request while the robot stands).
+STANDING_PERIOD = 0.25
+
+
+class Script:
+    """The scenario's segment in force at script time t [s]."""
+
+    def __init__(self, segments):
+        self.ends = np.cumsum([s.duration for s in segments])
+        self.segments = segments
+
+    def at(self, t):
+        i = int(np.searchsorted(self.ends, t, side="right"))
+        return self.segments[min(i, len(self.segments) - 1)]
+
+
+def standing_after(traj, t):
+    """Standing ConnectionState at time t [s] in the final pose of ``traj``."""
+    feet = {s: Footprint(s, *map(float, traj.soles[s][-1, [0, 1, 3]])) for s in "lr"}
+    return standing_state(t, q=traj.q[-1], root_pos=traj.root_pos[-1],
+                          root_rpy=traj.root_rpy[-1], feet=feet)
+
+
+def stance_of(conn):
+    f = conn.feet
+    return Stance(conn.time, conn.next_swing, FootPose(f["l"].x, f["l"].y, f["l"].yaw),
+                  FootPose(f["r"].x, f["r"].y, f["r"].yaw))
+
+
+class Chain:
+    """Planner -> steps -> generator -> validation, connected as the nodes connect them."""
+
+    def __init__(self):
+        self.gen = PatternGenerator()
+        self.planner = FootprintPlanner()
+        self.settings = NodeSettings()
+        self.margins = ValidationMargins()
+        st = self.settings
+        self.posture_limit = np.array([st.max_torso_roll, st.max_torso_pitch, st.max_torso_yaw])
+        self.arms = "arms_down"
+
+    def inputs(self, seg):
+        """The generator's inputs for a segment, conditioned as the generator node does."""
+        try:
+            target = preset_target(seg.arms)
+            self.arms = seg.arms
+        except UnknownPreset:
+            target = preset_target(self.arms)
+        payload = ()
+        if seg.payload_kg > 0:
+            mass = min(seg.payload_kg, self.settings.max_payload_mass)
+            payload = (payload_point_mass(self.gen.model, PAYLOAD_LINK, mass, PAYLOAD_OFFSET,
+                                          self.settings.max_payload_mass),)
+        return dict(torso_posture=np.clip(np.asarray(seg.torso, float), -self.posture_limit,
+                                          self.posture_limit),
+                    upper_body_target=target, upper_body_motion=preset_motion(self.arms),
+                    payload=payload)
+
+    def generate(self, conn, standing, seg):
+        """(trajectory or None for an empty plan, ValidationResult or None)."""
+        p = conn.previous_next_landing
+        previous = None if p is None or standing else PlannedFootprint(
+            p.side, p.x, p.y, p.yaw, conn.time + 1.0)
+        command = Command(seg.vx, seg.vy, seg.wz, seg.step_cycle)
+        plan = self.planner.plan(stance_of(conn), command, previous, standing)
+        if not plan.footprints:
+            return None, None
+        fps = [(Footprint(f.side, f.x, f.y, f.yaw), f.landing_time) for f in plan.footprints]
+        steps = steps_from_plan(fps, conn.time, self.gen.cfg, self.settings.double_support_share)
+        kwargs = self.inputs(seg)
+        traj = (generate_from_standing(self.gen, conn, steps, **kwargs) if standing
+                else self.gen.generate(conn, steps, **kwargs))
+        return traj, validate(traj, self.margins)
+
+
+def run(minutes, seed, show=10):
+    """The summary dict (see the module docstring)."""
+    script = Script(random_scenario(minutes, seed))
+    chain = Chain()
+    t, end = 1.0, minutes * 60.0
+    executing, standing = None, standing_state(1.0)
+    counts, refusals, zmp = collections.Counter(), [], []
+    while t < end:
+        seg = script.at(t)
+        conn = standing if executing is None else connection_state(executing)
+        traj, result = chain.generate(conn, executing is None, seg)
+        if traj is None:                        # zero command while standing
+            t += STANDING_PERIOD
+            standing = replace(standing, time=t)
+            continue
+        counts["generated"] += 1
+        if result.ok:
+            counts["accepted"] += 1
+            zmp.append((traj.zmp_error.mean(), traj.zmp_error.max()))
+            if traj.next_connection_time is not None:
+                executing, t = traj, traj.next_connection_time
+            else:                               # a stop: stands at its end
+                t = traj.end_time + STANDING_PERIOD
+                executing, standing = None, standing_after(traj, t)
+            continue
+        first = result.failures[0]
+        counts[f"refused:{first.check}"] += 1
+        refusals.append({
+            "t2": round(conn.time, 3), "check": first.check, "detail": first.detail,
+            "after_t2_s": round(first.time - conn.time, 3), "amount": round(float(first.amount), 4),
+            "command": [seg.vx, seg.vy, seg.wz, seg.step_cycle], "torso": list(seg.torso),
+            "arms": seg.arms, "payload_kg": seg.payload_kg, "from_standing": executing is None})
+        if executing is None:                   # refused from standing: ask again later
+            t += STANDING_PERIOD
+            standing = replace(standing, time=t)
+        else:                                   # the executing trajectory runs to its stop
+            t = executing.end_time + STANDING_PERIOD
+            executing, standing = None, standing_after(executing, t)
+    z = np.array(zmp) * 1e3 if zmp else np.zeros((1, 2))
+    return {
+        "minutes": minutes, "seed": seed, "generated": counts["generated"],
+        "accepted": counts["accepted"],
+        "refused": {k.split(":", 1)[1]: v for k, v in sorted(counts.items())
+                    if k.startswith("refused:")},
+        "zmp_error_mean_mm": {"median": float(np.median(z[:, 0])),
+                              "p90": float(np.percentile(z[:, 0], 90)),
+                              "max": float(z[:, 0].max())},
+        "zmp_error_max_mm": {"median": float(np.median(z[:, 1])),
+                             "p90": float(np.percentile(z[:, 1], 90)),
+                             "max": float(z[:, 1].max())},
+        "refusals": refusals[:show],
+    }
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--minutes", type=float, default=3.0, help="simulated minutes")
+    parser.add_argument("--seed", type=int, default=11)
+    parser.add_argument("--show", type=int, default=10, help="refusals listed")
+    parser.add_argument("--json", action="store_true", help="last line: the summary as JSON")
+    args = parser.parse_args(argv)
+    out = run(args.minutes, args.seed, args.show)
+    if args.json:
+        print(json.dumps(out))
+    else:
+        for k, v in out.items():
+            print(f"{k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
