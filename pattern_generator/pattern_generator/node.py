@@ -519,10 +519,17 @@ class PatternGeneratorNode(Node):
         wall = time.monotonic()
         st = self.settings
         for key, entry in list(self.pending.items()):
-            conn, _, asked, sent, req = entry
+            conn, standing, asked, sent, req = entry
             if now >= conn.time or wall - asked > st.footprint_timeout_wall:
                 self.pending.pop(key)
-                self._refuse(conn.time, "no_footprints")
+                if standing:
+                    # Nothing executes that the answer could replace: standing still is the
+                    # answer (as with no planner at all), not a dropped update.
+                    self._warn(f"no footprints for t2={conn.time:.3f} (standing): stays "
+                               "standing", key="no_footprints_standing")
+                    self._answer(DiagnosticStatus.WARN, conn.time, {"reason": "no_footprints"})
+                else:
+                    self._refuse(conn.time, "no_footprints")
             elif wall - sent >= st.footprint_resend_wall:
                 entry[3] = wall
                 self.pub_plan.publish(req)
