@@ -105,9 +105,12 @@ def sweep(grids, steps, repeat, validate):
 
 def paper_case(repeat, validate):
     out = {"paper": PAPER}
+    # The paper's stop is 1.2 s after any step (stopping_swing_share = 0: the stopping swing
+    # is not lengthened after long steps as it is by default).
     for label, cfg in (("paper_config_50ms_6it", GeneratorConfig(dt=0.05, max_iterations=6,
-                                                                 zmp_tolerance=0.0)),
-                       ("default_5ms", GeneratorConfig())):
+                                                                 zmp_tolerance=0.0,
+                                                                 stopping_swing_share=0.0)),
+                       ("default_5ms", GeneratorConfig(stopping_swing_share=0.0))):
         gen = PatternGenerator(cfg)
         _, conn, steps = connected_case(gen, 2.0, 0.2, n_walk=2)
         times, cpu = [], []
