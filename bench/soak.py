@@ -1,6 +1,6 @@
 """Soak: the whole walking system (lockstep) under seeded random teleop, watched for falls.
 
-    python bench/soak.py --minutes M --seed S [--json] [--out DIR] [--record]
+    python bench/soak.py --minutes M --seed S [--json] [--out DIR] [--record] [--window T0 T1]
 
 Starts the four nodes (and optionally the recorder) as processes on a private ROS_DOMAIN_ID
 and plays a random teleop script: velocities anywhere in and beyond the planner's range,
@@ -288,6 +288,18 @@ SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_rejec
              "real_time_factor")
 
 
+def scenario_window(scenario, t0, t1):
+    """The segments of ``scenario`` overlapping [t0, t1] [s], after 1 s of standing and
+    followed by a 4 s stop."""
+    out, start = [Segment(1.0, label="stand")], 0.0
+    for seg in scenario:
+        if start + seg.duration > t0 and start < t1:
+            out.append(seg)
+        start += seg.duration
+    out.append(Segment(4.0, label="stop"))
+    return out
+
+
 def _interrupt(signum, frame):
     raise KeyboardInterrupt
 
@@ -299,9 +311,14 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true", help="last line: the summary as JSON")
     parser.add_argument("--out", default="out/soak")
     parser.add_argument("--record", action="store_true", help="record an MCAP bag")
+    parser.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
+                        help="replay only the segments of [T0, T1] s of the scenario, from "
+                             "standing (to reproduce what a long run found)")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     scenario = random_scenario(args.minutes, args.seed)
+    if args.window:
+        scenario = scenario_window(scenario, *args.window)
     log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
     summary = run(scenario, args.out, record=args.record, log=log)
     summary["seed"] = args.seed
