@@ -28,7 +28,8 @@ from footprint_planner.footprint import FootPose, Stance
 from footprint_planner.planner import FootprintPlanner
 from pattern_generator.connection import connection_state
 from pattern_generator.footprints import Footprint
-from pattern_generator.generator import PatternGenerator, generate_from_standing, standing_state
+from pattern_generator.generator import (PatternGenerator, generate_from_standing,
+                                         standing_at_end, standing_state)
 from pattern_generator.node import NodeSettings, steps_from_plan
 from pattern_generator.upper_body import (UnknownPreset, payload_point_mass, preset_motion,
                                           preset_target)
@@ -53,13 +54,6 @@ class Script:
     def at(self, t):
         i = int(np.searchsorted(self.ends, t, side="right"))
         return self.segments[min(i, len(self.segments) - 1)]
-
-
-def standing_after(traj, t):
-    """Standing ConnectionState at time t [s] in the final pose of ``traj``."""
-    feet = {s: Footprint(s, *map(float, traj.soles[s][-1, [0, 1, 3]])) for s in "lr"}
-    return standing_state(t, q=traj.q[-1], root_pos=traj.root_pos[-1],
-                          root_rpy=traj.root_rpy[-1], feet=feet)
 
 
 def stance_of(conn):
@@ -137,7 +131,7 @@ def run(minutes, seed, show=10):
                 executing, t = traj, traj.next_connection_time
             else:                               # a stop: stands at its end
                 t = traj.end_time + STANDING_PERIOD
-                executing, standing = None, standing_after(traj, t)
+                executing, standing = None, standing_at_end(traj, t)
             continue
         first = result.failures[0]
         counts[f"refused:{first.check}"] += 1
@@ -151,7 +145,7 @@ def run(minutes, seed, show=10):
             standing = replace(standing, time=t)
         else:                                   # the executing trajectory runs to its stop
             t = executing.end_time + STANDING_PERIOD
-            executing, standing = None, standing_after(executing, t)
+            executing, standing = None, standing_at_end(executing, t)
     z = np.array(zmp) * 1e3 if zmp else np.zeros((1, 2))
     return {
         "minutes": minutes, "seed": seed, "generated": counts["generated"],

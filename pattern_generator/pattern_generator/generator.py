@@ -15,6 +15,7 @@ No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
 
 import time as _time
+from dataclasses import replace
 
 import numpy as np
 from scipy.ndimage import minimum_filter1d, uniform_filter1d
@@ -382,7 +383,18 @@ def standing_state(time=0.0, q=None, root_pos=None, root_rpy=(0.0, 0.0, 0.0), fe
                            qdd=z36, feet=feet, next_swing="r")
 
 
-__all__ = ["PatternGenerator", "PointMass", "standing_state", "UPPER_BODY_JOINTS"]
+__all__ = ["PatternGenerator", "PointMass", "standing_state", "standing_at_end",
+           "UPPER_BODY_JOINTS"]
+
+
+def standing_at_end(traj, time):
+    """ConnectionState of the robot standing still at ``time`` [s] in the last sample of
+    ``traj`` (a trajectory that ends in its stop), carrying its trajectory_id."""
+    feet = {s: Footprint(s, float(p[-1, 0]), float(p[-1, 1]), float(p[-1, 3]))
+            for s, p in traj.soles.items()}
+    state = standing_state(time, q=traj.q[-1], root_pos=traj.root_pos[-1],
+                           root_rpy=traj.root_rpy[-1], feet=feet)
+    return replace(state, trajectory_id=traj.trajectory_id)
 
 
 def generate_from_standing(generator, standing, steps, **kwargs):
@@ -391,8 +403,6 @@ def generate_from_standing(generator, standing, steps, **kwargs):
     The first swing foot is the one of the first step; the desired ZMP first moves from
     between the feet onto the other foot during GeneratorConfig.start_double_support.
     """
-    from dataclasses import replace
-
     if not steps:
         raise ValueError("no steps to generate")
     start = replace(standing, next_swing=steps[0].footprint.side, ds_elapsed=None,

@@ -34,7 +34,8 @@ from .connection import connection_state
 from .errors import PatternGeneratorError
 from .footprints import Footprint, Step
 from .gait import stopping_step
-from .generator import PatternGenerator, generate_from_standing, standing_state
+from .generator import (PatternGenerator, generate_from_standing, standing_at_end,
+                        standing_state)
 from .kinematics import forward_kinematics, load_robot_model
 from .rotations import matrix_to_rpy
 from .upper_body import (InvalidPayload, UnknownPreset, payload_point_mass, preset_motion,
@@ -356,12 +357,7 @@ class PatternGeneratorNode(Node):
             return standing_from_joints(t2, self.executed_q)
         if traj is None:
             return replace(self.initial_standing, time=t2)
-        k = -1
-        feet = {s: Footprint(s, float(p[k, 0]), float(p[k, 1]), float(p[k, 3]))
-                for s, p in traj.soles.items()}
-        state = standing_state(t2, q=traj.q[k], root_pos=traj.root_pos[k],
-                               root_rpy=traj.root_rpy[k], feet=feet)
-        return replace(state, trajectory_id=traj.trajectory_id)
+        return standing_at_end(traj, t2)
 
     def _on_request(self, msg):
         t2 = _seconds(msg.stamp)
