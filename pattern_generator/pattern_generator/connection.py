@@ -52,7 +52,7 @@ def connection_state(traj, time=None):
         ds_elapsed=rel - phase.ramp_start, ds_duration=phase.ramp_end - phase.ramp_start,
         previous_next_landing=nxt.footprint if nxt is not None else None,
         trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
-        upper_body_base=None if traj.upper_body_base is None else traj.upper_body_base[k:],
+        planned_q=traj.q[k:],
         upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:])
 
 

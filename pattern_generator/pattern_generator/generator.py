@@ -165,7 +165,7 @@ class PatternGenerator:
             generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
-            upper_body_base=q[:, UPPER_COLUMNS] - upper_wave, upper_body_wave=upper_wave)
+            upper_body_wave=upper_wave)
         return traj
 
     def com_of(self, state):
@@ -258,10 +258,10 @@ class PatternGenerator:
             s = smoothstep5((t - cfg.upper_body_delay) / duration)[:, None]
             path = base + s * (goal - base)
         wave = np.zeros_like(path) if wave is None else wave
-        old_wave = conn.upper_body_wave
-        m = 0 if old_wave is None else min(old_wave.shape[0], t.size)
-        if (planned is not None and old_wave is not None and old_wave.shape[1:] == wave.shape[1:]
-                and np.allclose(old_wave[:m], wave[:m], rtol=0.0, atol=1e-12)):
+        # (A continued plan comes with the executing trajectory's wave, of the same width.)
+        m = 0 if planned is None else min(conn.upper_body_wave.shape[0], t.size)
+        if planned is not None and np.allclose(conn.upper_body_wave[:m], wave[:m], rtol=0.0,
+                                               atol=1e-12):
             # The executing plan itself (same goal, same periodic motion): no blend needed,
             # and a blend would add the difference of its one-sided derivative estimates.
             q = path + wave
@@ -281,11 +281,12 @@ class PatternGenerator:
         posture) changes the arms' motion the executing torso path was planned for, and the
         new trajectory then starts with a ZMP error it cannot remove: the torso's position
         and velocity at t2 are fixed, and with them its divergent motion."""
-        plan = conn.upper_body_base
-        if (plan is None or conn.upper_body_goal is None or plan.shape[0] < 3
-                or plan.shape[1] != goal.shape[0]
+        if (conn.planned_q is None or conn.upper_body_wave is None
+                or conn.upper_body_goal is None or conn.planned_q.shape[0] < 3
+                or conn.upper_body_wave.shape != (conn.planned_q.shape[0], goal.shape[0])
                 or not np.allclose(conn.upper_body_goal, goal, rtol=0.0, atol=1e-9)):
             return None
+        plan = conn.planned_q[:, UPPER_COLUMNS] - conn.upper_body_wave
         m = min(plan.shape[0], t.size)
         path = np.empty((t.size, goal.shape[0]))
         path[:m] = plan[:m]

@@ -23,9 +23,8 @@ class Trajectory:
     next_connection_time: absolute time [s] of the mid double support after the first step
     (where the next trajectory connects), or None when the trajectory is only a stop.
     upper_body_target: (U,) the upper-body goal [rad] this trajectory moves to (without any
-    periodic motion); upper_body_base: (N, U) its upper-body joints without the periodic
-    motion upper_body_wave (N, U) (zeros without one), which the next trajectory continues
-    when the goal stays the same.
+    periodic motion); upper_body_wave: (N, U) the periodic motion in its upper-body joints
+    (zeros without one): the next trajectory continues the rest when the goal stays the same.
     """
 
     t: np.ndarray
@@ -51,7 +50,6 @@ class Trajectory:
     payload: tuple = ()
     trajectory_id: str = ""
     connected_to: str = ""
-    upper_body_base: np.ndarray = None
     upper_body_wave: np.ndarray = None
     joint_names: tuple = h7.JOINT_NAMES
     info: dict = field(default_factory=dict)
@@ -97,11 +95,10 @@ class ConnectionState:
     next_swing: the foot that swings first in the new trajectory.
     ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing).
     previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
-    upper_body_goal: (U,) the executing trajectory's upper-body goal [rad], and
-    upper_body_base: (M, U) its planned upper-body joints without periodic motion from t2 on
-    (same grid), upper_body_wave: (M, U) its periodic motion: a trajectory with the same goal
-    continues that plan instead of starting the move again, so that its ZMP agrees with what
-    the executing torso path was planned for.
+    upper_body_goal: (U,) the executing trajectory's upper-body goal [rad]; planned_q: (M, 36)
+    its joints from t2 on (same grid) and upper_body_wave: (M, U) the periodic motion in their
+    upper-body part: a trajectory with the same goal continues that plan instead of starting
+    the move again, so that its ZMP agrees with what the executing torso path was planned for.
     """
 
     time: float
@@ -121,7 +118,7 @@ class ConnectionState:
     previous_next_landing: object = None
     trajectory_id: str = ""
     upper_body_goal: np.ndarray = None
-    upper_body_base: np.ndarray = None
+    planned_q: np.ndarray = None
     upper_body_wave: np.ndarray = None
 
     @property
