@@ -48,6 +48,18 @@ SIDE_SOLES = {v: k for k, v in SOLE_SIDES.items()}
 QUEUE = 10
 
 
+@dataclass
+class PlanRequest:
+    """A plan request waiting for its footprints: the state it continues, whether the robot
+    stands at t2, the request message, and when it was first and last sent (wall) [s]."""
+
+    conn: object
+    standing: bool
+    msg: Path
+    asked: float
+    sent: float
+
+
 @dataclass(frozen=True)
 class NodeSettings:
     """Parameters of the node itself (SI)."""
@@ -187,7 +199,7 @@ class PatternGeneratorNode(Node):
         self.upper_target = None              # keep the current upper body
         self.arm_preset = "arms_down"
         self.payload = ()
-        self.pending = {}                     # t2 ns -> [conn, standing, asked, sent, request]
+        self.pending = {}                     # t2 ns -> PlanRequest
         self.held = []                        # (release sim time, callable) for the delay hook
         self.counter = 0
         self._log_times = {}
@@ -418,8 +430,8 @@ class PatternGeneratorNode(Node):
             _quaternion(ps.pose.orientation, p.yaw)
             req.poses.append(ps)
         asked = time.monotonic()
-        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = [conn, standing,
-                                                                          asked, asked, req]
+        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = PlanRequest(
+            conn, standing, req, asked, asked)
         self.pub_plan.publish(req)
 
     def _on_footprints(self, msg):
@@ -427,7 +439,7 @@ class PatternGeneratorNode(Node):
         pending = self.pending.pop(key, None)
         if pending is None:
             return  # an answer to a request that is gone (or to another generator)
-        conn, standing = pending[:2]
+        conn, standing = pending.conn, pending.standing
         t2 = _seconds(msg.header.stamp)
         if not msg.poses:
             if standing:
@@ -514,11 +526,11 @@ class PatternGeneratorNode(Node):
         # waiting for t2 alone would stall the simulation). Until then, ask again.
         wall = time.monotonic()
         st = self.settings
-        for key, entry in list(self.pending.items()):
-            conn, standing, asked, sent, req = entry
-            if now >= conn.time or wall - asked > st.footprint_timeout_wall:
+        for key, pending in list(self.pending.items()):
+            conn = pending.conn
+            if now >= conn.time or wall - pending.asked > st.footprint_timeout_wall:
                 self.pending.pop(key)
-                if standing:
+                if pending.standing:
                     # Nothing executes that the answer could replace: standing still is the
                     # answer (as with no planner at all), not a dropped update.
                     self._warn(f"no footprints for t2={conn.time:.3f} (standing): stays "
@@ -526,9 +538,9 @@ class PatternGeneratorNode(Node):
                     self._answer(DiagnosticStatus.WARN, conn.time, {"reason": "no_footprints"})
                 else:
                     self._refuse(conn.time, "no_footprints")
-            elif wall - sent >= st.footprint_resend_wall:
-                entry[3] = wall
-                self.pub_plan.publish(req)
+            elif wall - pending.sent >= st.footprint_resend_wall:
+                pending.sent = wall
+                self.pub_plan.publish(pending.msg)
 
     # -- outputs ----------------------------------------------------------------------------
     def _values(self, traj, result, validation_time):
