@@ -37,3 +37,11 @@ h7_sim_bridge:
     payload:
       max_mass: 20.0           # [kg]
       max_offset: 1.0          # [m] from the link origin
+    # Robot-side sole feedback (sole_feedback.py, fixed at start): a measured sole tilt turns
+    # that foot's ankle pitch/roll references towards a flat sole,
+    # d/dt offset = -gain * (tilt minus deadband) - offset / leak_time. gain 0 = pure playback.
+    sole_feedback:
+      gain: 20.0               # [1/s]
+      leak_time: 0.5           # [s] the offset returns to 0 with this time constant
+      limit: 0.15              # [rad] largest offset per ankle joint
+      deadband: 0.001          # [rad] tilt ignored (a flat foot's contact jitter is ~0.0005)

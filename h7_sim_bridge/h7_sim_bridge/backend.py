@@ -6,6 +6,8 @@ a ``SimBackend``; ``PyBulletBackend`` is the one implementation.
 
 import abc
 
+import numpy as np
+
 
 class SimBackend(abc.ABC):
     """A simulated H7. Joint arrays are (36,) in ``h7_description.JOINT_NAMES`` order."""
@@ -25,7 +27,8 @@ class SimBackend(abc.ABC):
 
     @abc.abstractmethod
     def step(self, n=1):
-        """Advance ``n`` ticks of ``timestep`` holding the current references."""
+        """Advance ``n`` ticks of ``timestep`` holding the current references (plus the
+        robot-side sole feedback of sole_feedback.py, updated every tick)."""
 
     @abc.abstractmethod
     def set_joint_references(self, positions, velocities=None):
@@ -53,6 +56,11 @@ class SimBackend(abc.ABC):
     @abc.abstractmethod
     def close(self):
         """Release the simulator; the backend is unusable afterwards."""
+
+    @property
+    def sole_feedback_offsets(self):
+        """Ankle (pitch, roll) offsets [rad] (2, 2) the sole feedback adds now (l, r)."""
+        return np.zeros((2, 2))
 
     @property
     @abc.abstractmethod

@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 
 from .errors import InvalidConfig
 from .fall import FallThresholds
+from .sole_feedback import SoleFeedbackGains
 
 
 def _positive(name, value):
@@ -101,6 +102,7 @@ class SimConfig:
     contact: ContactParams = field(default_factory=ContactParams)
     fall: FallThresholds = field(default_factory=FallThresholds)
     payload: PayloadLimits = field(default_factory=PayloadLimits)
+    sole_feedback: SoleFeedbackGains = field(default_factory=SoleFeedbackGains)
 
     def __post_init__(self):
         _positive("timestep", self.timestep)

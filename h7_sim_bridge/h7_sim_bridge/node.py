@@ -36,6 +36,7 @@ from .fall import FallThresholds
 from .observation import SIDES
 from .pybullet_backend import PyBulletBackend
 from .reference_buffer import ReferenceBuffer
+from .sole_feedback import SoleFeedbackGains
 
 NODE_NAME = "h7_sim_bridge"
 #: Seconds between two identical error/warning logs.
@@ -67,10 +68,14 @@ _DEFAULTS = {
     "fall.leg_self_collision_is_fall": FallThresholds.leg_self_collision_is_fall,
     "payload.max_mass": PayloadLimits.max_mass,
     "payload.max_offset": PayloadLimits.max_offset,
+    "sole_feedback.gain": SoleFeedbackGains.gain,
+    "sole_feedback.leak_time": SoleFeedbackGains.leak_time,
+    "sole_feedback.limit": SoleFeedbackGains.limit,
+    "sole_feedback.deadband": SoleFeedbackGains.deadband,
 }
 #: Parameters fixed at start (changing them needs a restart).
 _READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead"} | {
-    k for k in _DEFAULTS if k.startswith(("contact.", "payload."))}
+    k for k in _DEFAULTS if k.startswith(("contact.", "payload.", "sole_feedback."))}
 
 
 def _stamp(msg_stamp, ns):
@@ -102,7 +107,12 @@ class SimBridgeNode(Node):
                 min_normal_force=float(p["contact.min_normal_force"])),
             fall=self._fall_from(p),
             payload=PayloadLimits(max_mass=float(p["payload.max_mass"]),
-                                  max_offset=float(p["payload.max_offset"])))
+                                  max_offset=float(p["payload.max_offset"])),
+            sole_feedback=SoleFeedbackGains(
+                gain=float(p["sole_feedback.gain"]),
+                leak_time=float(p["sole_feedback.leak_time"]),
+                limit=float(p["sole_feedback.limit"]),
+                deadband=float(p["sole_feedback.deadband"])))
         self._rates_from(p)
         self._backend = PyBulletBackend(self._config)
         obs = self._backend.reset()
@@ -415,6 +425,8 @@ class SimBridgeNode(Node):
                      _kv("chunks_accepted", self.stats["chunks_accepted"]),
                      _kv("chunks_rejected", self.stats["chunks_rejected"]),
                      _kv("payload", self._backend.payload),
+                     _kv("sole_feedback_offset_deg", np.round(np.degrees(
+                         self._backend.sole_feedback_offsets), 2).tolist()),
                      _kv("fallen", self._fallen)]
         self._publish_diag([st], ticks * self._dt_ns)
 

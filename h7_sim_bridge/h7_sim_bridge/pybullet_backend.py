@@ -31,6 +31,7 @@ from .config import SimConfig
 from .errors import BackendClosed, InvalidPayload, InvalidReference, UnknownLink
 from .fall import check_fall
 from .observation import SIDES, Observation
+from .sole_feedback import SoleFeedback
 from .zmp import cross, measured_zmp
 
 _log = logging.getLogger(__name__)
@@ -75,6 +76,16 @@ class PyBulletBackend(SimBackend):
         self._effort = effort * self.config.servo.effort_scale
         self._payload = None
         self._warned_clamp = ()
+        self._sole_feedback = SoleFeedback(self.config.sole_feedback)
+        # Joint indices (into joint_names) of each foot's ankle pitch and roll, (2, 2).
+        self._ankle_cols = np.array([[self.joint_names.index(f"{s}_ankle_{a}")
+                                      for a in ("pitch", "roll")] for s in SIDES])
+        # Sign of each ankle joint's axis along the sole's y (pitch) and x (roll) axes: the
+        # right ankle roll turns about -x in the H7 URDF.
+        self._ankle_signs = np.array([[np.sign(p.getJointInfo(
+            self._robot, self._joint_ids[self._ankle_cols[k, a]],
+            physicsClientId=self._client)[13][1 - a]) for a in range(2)]
+            for k in range(len(SIDES))])
         self._ticks = 0
         self._standing_height = 0.0
         self.reset()
@@ -275,6 +286,7 @@ class PyBulletBackend(SimBackend):
         p.resetBaseVelocity(r, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), physicsClientId=c)
         self._q_ref = q.copy()
         self._dq_ref = np.zeros_like(q)
+        self._sole_feedback.reset()
         self._apply_references()
         self._ticks = 0
         self._standing_height = float(pos[2])
@@ -309,13 +321,40 @@ class PyBulletBackend(SimBackend):
         if n < 1:
             return
         c = self._client
+        feedback = self._sole_feedback.gains.enabled
         for _ in range(n - 1):
+            if feedback:
+                self._apply_sole_feedback()
             p.stepSimulation(physicsClientId=c)
         # The IMU's acceleration is the finite difference over the last tick.
         self._v_prev = self._imu_velocity()
         self._v_prev_valid = True
+        if feedback:
+            self._apply_sole_feedback()
         p.stepSimulation(physicsClientId=c)
         self._ticks += n
+
+    def _apply_sole_feedback(self):
+        """One tick of SoleFeedback: ankle references = planned + offsets from sole tilt."""
+        c = self._client
+        links = p.getLinkStates(self._robot, self._sole_ids, physicsClientId=c)
+        rot = np.array([np.reshape(p.getMatrixFromQuaternion(l[5]), (3, 3)) for l in links])
+        offset = self._sole_feedback.update(rot, self.timestep)
+        cols = self._ankle_cols.ravel()
+        target = np.clip(self._q_ref[cols] + (self._ankle_signs * offset).ravel(),
+                         self._lower[cols],
+                         self._upper[cols])
+        _, kp, kd, effort = self._gain_lists
+        p.setJointMotorControlArray(
+            self._robot, [self._joint_ids[i] for i in cols], p.POSITION_CONTROL,
+            targetPositions=target.tolist(), targetVelocities=self._dq_ref[cols].tolist(),
+            positionGains=[kp[i] for i in cols], velocityGains=[kd[i] for i in cols],
+            forces=[effort[i] for i in cols], physicsClientId=c)
+
+    @property
+    def sole_feedback_offsets(self):
+        """Current ankle (pitch, roll) offsets [rad] per foot (2, 2), SIDES order."""
+        return self._sole_feedback.offset.copy()
 
     def _contact_wrenches(self, sole_pos, sole_rot):
         """Ground reaction per foot about its sole origin in its sole frame, and the links in
@@ -432,12 +471,18 @@ class PyBulletBackend(SimBackend):
         if li == -1:
             lpos, lorn, _ = self._base_link_pose()
             inertial = self._base_inertial
+            com_pos = p.getBasePositionAndOrientation(r, physicsClientId=c)[0]
+            lin, ang = p.getBaseVelocity(r, physicsClientId=c)
         else:
-            st = p.getLinkState(r, li, computeForwardKinematics=1, physicsClientId=c)
-            lpos, lorn = st[4], st[5]
+            st = p.getLinkState(r, li, computeLinkVelocity=1, computeForwardKinematics=1,
+                                physicsClientId=c)
+            lpos, lorn, com_pos, lin, ang = st[4], st[5], st[0], st[6], st[7]
             dyn = p.getDynamicsInfo(r, li, physicsClientId=c)
             inertial = (tuple(dyn[3]), tuple(dyn[4]))
         wpos, _ = p.multiplyTransforms(tuple(lpos), tuple(lorn), tuple(pos), (0, 0, 0, 1))
+        # The attach point's velocity (link COM velocity + w x r): a sphere created at rest and
+        # grabbed by a moving hand would be an impulse that no plan accounts for.
+        vel = np.asarray(lin) + np.cross(ang, np.asarray(wpos) - np.asarray(com_pos))
         shape = p.createCollisionShape(p.GEOM_SPHERE, radius=PAYLOAD_RADIUS, physicsClientId=c)
         visual = p.createVisualShape(p.GEOM_SPHERE, radius=PAYLOAD_RADIUS * 2,
                                      rgbaColor=(0.9, 0.3, 0.1, 1.0), physicsClientId=c)
@@ -445,6 +490,7 @@ class PyBulletBackend(SimBackend):
                                  physicsClientId=c)
         # The payload must not collide with anything (it is carried, not a hand-held obstacle).
         p.setCollisionFilterGroupMask(body, -1, 0, 0, physicsClientId=c)
+        p.resetBaseVelocity(body, vel.tolist(), list(ang), physicsClientId=c)
         # Constraint frames are relative to the link's centre of mass frame in PyBullet.
         inv_pos, inv_orn = p.invertTransform(*inertial)
         parent_pos, parent_orn = p.multiplyTransforms(inv_pos, inv_orn, tuple(pos), (0, 0, 0, 1))
