@@ -28,8 +28,8 @@ def summary(tmp_path_factory):
 
 def test_walks_through_the_posture_and_arm_changes(summary):
     assert_no_fall(summary)
-    # 12.8 s of walking at 1 s per step: it kept walking through every change.
-    assert summary["steps_walked"] >= 11
+    # 14.8 s of walking at 1 s per step: it kept walking through every change.
+    assert summary["steps_walked"] >= 13
     assert_only_startup_misses(summary)
     assert all(summary["nodes_alive_at_end"].values()), summary["nodes_alive_at_end"]
 
@@ -61,7 +61,8 @@ def test_measured_torso_reaches_the_commanded_posture(summary):
 def test_arms_reach_every_preset(summary):
     at = summary["arm_tracking"]
     assert not at["not_reached"], at["not_reached"]
-    by_arms = {s["arms"]: s for s in at["segments"][1:5]}
+    # The four preset switches: the segments after the plain walking lead-in, before the stop.
+    by_arms = {s["arms"]: s for s in at["segments"][2:6]}
     assert set(by_arms) == {"arms_forward", "right_hand_raised", "carrying", "arms_down"}
     for seg in by_arms.values():
         # Executed upper body at the preset within 1 step + budget + the (stretched) move.

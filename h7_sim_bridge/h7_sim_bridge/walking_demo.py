@@ -112,9 +112,12 @@ UPPER_BODY_SCENARIO = (
     Segment(4.0, label="stop"),
 )
 
-#: The test's shorter version: two torso angles at a time, an arm preset switch with each.
+#: The test's shorter version: two torso angles at a time, an arm preset switch with each,
+#: after two steps of plain walking (so that every change arrives while walking; a change that
+#: arrives with the first command from standing can miss the first trajectory).
 UPPER_BODY_SHORT_SCENARIO = (
     Segment(1.0, label="stand"),
+    Segment(2.0, 0.1, label="forward"),
     Segment(3.2, 0.1, label="roll +10 pitch -10 arms forward", torso=(D10, -D10, 0.0),
             arms="arms_forward"),
     Segment(3.2, 0.1, label="roll -10 pitch +10 right hand raised", torso=(-D10, D10, 0.0),
