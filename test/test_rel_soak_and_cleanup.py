@@ -92,3 +92,22 @@ def test_rel_failed_run_leaves_no_process_behind(tmp_path):
     left = [p for p in _processes_with_domain(system.domain) if p[0] in ours]
     assert left == []
     assert all(p.poll() is not None for p in system.group.procs.values())
+
+
+def test_rel_the_30_minute_soaks_fall_window_walks_to_the_end(tmp_path):
+    """The one fall the 30-minute soak found (seed 11, at 949.65 s), replayed from standing:
+    2.14 kg hung on the raised right hand while walking at 0.85 s steps with the torso rolled
+    8.8 deg. Open-loop playback fell here (the feet rocked on their outer edges, each step
+    about twice the previous); with the simulator's sole feedback it walks to the end and
+    tilts little beyond the commanded torso roll."""
+    scenario = soak.scenario_window(soak.random_scenario(30, 11), 930, 952)
+    # The window still holds what made it fall: the load hung on while walking.
+    loads = [s.payload_kg for s in scenario]
+    switch = next(i for i in range(1, len(loads)) if loads[i] > 2.0 and loads[i - 1] == 0.0)
+    assert scenario[switch].vx != 0.0 and scenario[switch].arms == "right_hand_raised"
+    summary = soak.run(scenario, str(tmp_path), log=lambda *a: None)
+    assert summary["finished"]
+    assert not summary["fell"], summary["fall_reasons"]
+    assert summary["steps_walked"] >= 25
+    # 8.8 deg of commanded roll plus what the walk adds (9.3-9.9 deg measured).
+    assert summary["max_tilt_deg"] < 12.0, summary["max_tilt_deg"]
