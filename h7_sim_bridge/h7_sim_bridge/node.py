@@ -458,12 +458,13 @@ def main(args=None):
         node.spin_loop(executor)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except SimBridgeError as e:
+        # A bad start-up parameter (InvalidConfig, bad mode): one clear line, exit code 1.
+        print(f"{NODE_NAME}: {e}", file=sys.stderr)
+        return 1
     except Exception:  # noqa: BLE001 - a publish racing the Ctrl-C shutdown is not an error
         if rclpy.ok():
             raise
-    except SimBridgeError as e:
-        print(f"{NODE_NAME}: {e}", file=sys.stderr)
-        return 1
     finally:
         if node is not None:
             print(f"{NODE_NAME}: stopping at sim time {node._backend.time:.3f} s, real-time "

@@ -134,3 +134,17 @@ def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
     assert "chunk rejected" in text and "not finite" in text
     # (the ragged chunk's error is the same log line within the 1 s throttle)
     assert "unknown joints ignored: ['bogus_joint']" in text
+
+
+@pytest.mark.parametrize("param", ["sole_feedback.gain:=-1.0", "mode:=sideways",
+                                   "contact.lateral_friction:=0.0"])
+def test_bad_start_parameter_is_one_clear_line_and_exit_code_1(param):
+    env = dict(os.environ, ROS_DOMAIN_ID=str(_domain()),
+               ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    out = subprocess.run([sys.executable, "-m", "h7_sim_bridge.node", "--ros-args", "-p", param],
+                         env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 1, out.stderr[-2000:]
+    assert "Traceback" not in out.stderr, out.stderr[-2000:]
+    name = param.split(":=")[0].split(".")[-1]
+    assert any(line.startswith("h7_sim_bridge: ") and name.split("_")[-1] in line
+               for line in out.stderr.splitlines()), out.stderr[-2000:]
