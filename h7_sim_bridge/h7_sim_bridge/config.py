@@ -89,7 +89,8 @@ class SimConfig:
     ``timestep`` [s] (1 kHz), ``gravity`` [m/s^2] (downwards), ``gui`` opens the PyBullet
     window, ``self_collision`` makes the links collide with each other (links at most
     ``collision_tree_distance`` joints apart in the kinematic tree, which overlap by
-    construction, are exempt), ``solver_iterations`` of PyBullet's contact solver.
+    construction, are exempt), ``solver_iterations`` of PyBullet's contact solver,
+    ``sole_feedback`` the gains of the robot-side sole feedback (sole_feedback.py).
     """
 
     timestep: float = 1e-3

@@ -10,6 +10,9 @@ Choices (measured numbers in README.md):
   h7_description (explicit PD torques with TORQUE_CONTROL were tried and diverge at 1 kHz on the
   light finger and toe links unless every gain is tuned to the link's inertia; the motor
   constraint of POSITION_CONTROL is solved implicitly and tracks to < 0.1 deg).
+- Sole feedback (sole_feedback.py): before every tick the ankle pitch/roll motor targets are
+  the references plus offsets that turn a measured sole tilt back to flat (robot side of
+  /joint_commands; a deadband keeps flat-footed playback unchanged).
 - Ground: an infinite plane (GEOM_PLANE) at ``ground_height``; friction see ContactParams.
 - Payload: a separate small sphere body of the payload's mass held by a JOINT_FIXED constraint
   at the attach point. That is exactly the point mass at a position in the link that the
