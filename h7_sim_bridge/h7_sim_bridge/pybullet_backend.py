@@ -80,15 +80,16 @@ class PyBulletBackend(SimBackend):
         self._payload = None
         self._warned_clamp = ()
         self._sole_feedback = SoleFeedback(self.config.sole_feedback)
-        # Joint indices (into joint_names) of each foot's ankle pitch and roll, (2, 2).
-        self._ankle_cols = np.array([[self.joint_names.index(f"{s}_ankle_{a}")
-                                      for a in ("pitch", "roll")] for s in SIDES])
+        # Indices (into joint_names) and PyBullet ids of the ankle pitch and roll joints, in
+        # SoleFeedback.offset order (l pitch, l roll, r pitch, r roll), fixed for the hot path.
+        self._ankle_cols = [self.joint_names.index(f"{s}_ankle_{a}")
+                            for s in SIDES for a in ("pitch", "roll")]
+        self._ankle_ids = [self._joint_ids[i] for i in self._ankle_cols]
         # Sign of each ankle joint's axis along the sole's y (pitch) and x (roll) axes: the
         # right ankle roll turns about -x in the H7 URDF.
-        self._ankle_signs = np.array([[np.sign(p.getJointInfo(
-            self._robot, self._joint_ids[self._ankle_cols[k, a]],
-            physicsClientId=self._client)[13][1 - a]) for a in range(2)]
-            for k in range(len(SIDES))])
+        self._ankle_signs = np.array([np.sign(p.getJointInfo(
+            self._robot, jid, physicsClientId=self._client)[13][1 - k % 2])
+            for k, jid in enumerate(self._ankle_ids)])
         self._ticks = 0
         self._standing_height = 0.0
         self.reset()
@@ -343,13 +344,12 @@ class PyBulletBackend(SimBackend):
         links = p.getLinkStates(self._robot, self._sole_ids, physicsClientId=c)
         rot = np.array([np.reshape(p.getMatrixFromQuaternion(l[5]), (3, 3)) for l in links])
         offset = self._sole_feedback.update(rot, self.timestep)
-        cols = self._ankle_cols.ravel()
-        target = np.clip(self._q_ref[cols] + (self._ankle_signs * offset).ravel(),
-                         self._lower[cols],
-                         self._upper[cols])
+        cols = self._ankle_cols
+        target = np.clip(self._q_ref[cols] + self._ankle_signs * offset.ravel(),
+                         self._lower[cols], self._upper[cols])
         _, kp, kd, effort = self._gain_lists
         p.setJointMotorControlArray(
-            self._robot, [self._joint_ids[i] for i in cols], p.POSITION_CONTROL,
+            self._robot, self._ankle_ids, p.POSITION_CONTROL,
             targetPositions=target.tolist(), targetVelocities=self._dq_ref[cols].tolist(),
             positionGains=[kp[i] for i in cols], velocityGains=[kd[i] for i in cols],
             forces=[effort[i] for i in cols], physicsClientId=c)
