@@ -1,0 +1,262 @@
+"""The Online Balancer of the paper's Figure 6: every servo tick, the reference joint angles
+are modified from the measured sole wrenches, IMU attitude and joint angles.
+
+Methods (named after their papers, SI units throughout):
+
+1. **State estimate** (no odometry needed): the centre of mass relative to each sole, from leg
+   kinematics and the IMU's roll/pitch, measured (``q_meas``, IMU) and referenced (``q_ref``,
+   the attitude that makes the referenced stance sole flat, as every planned sole is). Their
+   difference, weighted by the measured vertical force of each foot, is the CoM error; its
+   derivative is low-passed; the DCM error is ``e + de/dt / omega`` (LIPM, omega =
+   sqrt(g / com_height)).
+2. **DCM feedback** (Englsberger et al. 2015; Caron et al., ICRA 2019): commanded ZMP =
+   reference ZMP + ``dcm_gain`` x DCM error, expressed relative to each measured sole, so that
+   feet that slipped from the plan carry the reference ZMP with them.
+3. **ZMP distribution** (Kajita et al., IROS 2010, III-B; zmp_distribution.py): per-foot CoP
+   targets inside the soles and force shares.
+4. **Foot damping** (Kajita 2010 III-C, ankle torque control): each loaded sole turns at
+   ``damping_gain`` x (measured - target) ankle torque; out of contact it returns to the
+   reference.
+5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
+   length difference tracks the force shares (uneven floors, landing early or late).
+6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
+   referenced roll and pitch.
+
+Corrections 4-6 are sole twists relative to base_link, mapped onto each leg's six joints by
+its damped Jacobian inverse, added to the reference and bounded (gains.py). With
+``enabled = False`` the reference passes through unchanged. ``step`` is pure: no I/O, no
+clock; the host calls it once per tick (the simulated robot's servo loop here).
+"""
+
+import logging
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidMeasurement
+from .gains import BalancerGains
+from .kinematics import LegKinematics
+from .zmp_distribution import distribute
+
+_log = logging.getLogger(__name__)
+
+GRAVITY = 9.81
+N_JOINTS = 36
+
+
+@dataclass(frozen=True)
+class Reference:
+    """The reference of one tick.
+
+    q, dq: (36,) joint angles [rad] and velocities [rad/s], h7_description.JOINT_NAMES order.
+    zmp_in_base: (3,) the desired ZMP [m] expressed in the referenced base_link frame, or None
+    (then the referenced CoM's ground projection stands in: right for standing).
+    """
+
+    q: np.ndarray
+    dq: np.ndarray
+    zmp_in_base: np.ndarray = None
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the robot measured at this tick.
+
+    q: (36,) joint angles [rad] (encoders); imu_orientation: (4,) x, y, z, w of base_link in a
+    gravity-aligned frame (only roll and pitch are used); sole_forces, sole_torques: (2, 3)
+    [N], [N m] ground reaction on each sole about the sole frame origin, in the sole frame
+    (rows left, right).
+    """
+
+    q: np.ndarray
+    imu_orientation: np.ndarray
+    sole_forces: np.ndarray
+    sole_torques: np.ndarray
+
+
+@dataclass(frozen=True)
+class BalancerOutput:
+    """What one tick commanded and why.
+
+    q, dq: (36,) the servo references [rad], [rad/s]; correction: (36,) q - q_ref [rad].
+    dcm_error: (2,) [m] horizontal, base-yaw frame; zmp_command_offset: (2,) [m] commanded
+    minus reference ZMP; cop_target: (2, 2) [m] per sole frame; foot_damping: (2, 2) [rad]
+    sole rotation about its (x, y); force_difference: [m] left minus right leg shortening;
+    posture: (2,) [rad] base roll/pitch turned against the legs; healthy: False when the
+    measurement was unusable and the corrections were held.
+    """
+
+    q: np.ndarray
+    dq: np.ndarray
+    correction: np.ndarray
+    dcm_error: np.ndarray
+    zmp_command_offset: np.ndarray
+    cop_target: np.ndarray
+    foot_damping: np.ndarray
+    force_difference: float
+    posture: np.ndarray
+    healthy: bool
+
+
+def _dead(x, band):
+    """x with ``band`` removed towards zero, element-wise."""
+    return np.sign(x) * np.maximum(np.abs(x) - band, 0.0)
+
+
+def tilt(rotation):
+    """The rotation (3, 3) with its yaw removed: Rz(-yaw) R, yaw of R's x axis."""
+    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ rotation
+
+
+def roll_pitch(rotation):
+    """(roll, pitch) [rad] of a rotation Rz Ry Rx."""
+    return np.array([math.atan2(rotation[2, 1], rotation[2, 2]),
+                     -math.asin(max(-1.0, min(1.0, rotation[2, 0])))])
+
+
+def quat_matrix(q):
+    """Rotation (3, 3) of a unit quaternion x, y, z, w."""
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+class OnlineBalancer:
+    """Observation in, servo references out (see the module docstring)."""
+
+    def __init__(self, gains=None, kinematics=None, sole_half_length=0.12275,
+                 sole_half_width=0.0675):
+        """gains: BalancerGains; kinematics: a shared LegKinematics (one is built otherwise);
+        sole_half_length/_width [m]: the sole rectangle about the sole frame."""
+        self.gains = gains if gains is not None else BalancerGains()
+        self.kin = kinematics if kinematics is not None else LegKinematics()
+        self.half_length = float(sole_half_length)
+        self.half_width = float(sole_half_width)
+        self.omega = math.sqrt(GRAVITY / self.gains.com_height)
+        self.reset()
+
+    def reset(self):
+        """Forget every correction and filter state (start, or after a fall)."""
+        self.damping = np.zeros((2, 2))
+        self.force_difference = 0.0
+        self.posture = np.zeros(2)
+        self._delta_prev = None
+        self._de = np.zeros(2)
+
+    def state(self):
+        """The integrators and filters, a tuple ``restore`` takes back."""
+        return (self.damping.copy(), self.force_difference, self.posture.copy(),
+                None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy())
+
+    def restore(self, state):
+        d, f, p, dp, de = state
+        self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
+        self._delta_prev = None if dp is None else dp.copy()
+        self._de = de.copy()
+
+    @staticmethod
+    def _check(name, value, shape):
+        a = np.asarray(value, float)
+        if a.shape != shape:
+            raise InvalidMeasurement(f"{name} must have shape {shape}, got {a.shape}")
+        return a
+
+    def step(self, reference, measurement, dt):
+        """One tick of ``dt`` [s]: a BalancerOutput."""
+        q_ref = self._check("reference q", reference.q, (N_JOINTS,))
+        dq_ref = self._check("reference dq", reference.dq, (N_JOINTS,))
+        g = self.gains
+        zero2 = np.zeros(2)
+        if not g.enabled:
+            return BalancerOutput(q_ref, dq_ref, np.zeros(N_JOINTS), zero2, zero2,
+                                  np.zeros((2, 2)), np.zeros((2, 2)), 0.0, zero2, True)
+        q_m = self._check("measured q", measurement.q, (N_JOINTS,))
+        quat = self._check("imu orientation", measurement.imu_orientation, (4,))
+        f = self._check("sole forces", measurement.sole_forces, (2, 3))
+        tq = self._check("sole torques", measurement.sole_torques, (2, 3))
+        healthy = bool(np.isfinite(q_m).all() and np.isfinite(quat).all()
+                       and np.isfinite(f).all() and np.isfinite(tq).all()
+                       and np.linalg.norm(quat) > 0.5)
+        ref = self.kin.evaluate(q_ref, jacobian=True)
+        if healthy:
+            meas = self.kin.evaluate(q_m)
+            fz = np.maximum(f[:, 2], 0.0)
+            loaded = fz > g.contact_force
+            w = fz / fz.sum() if loaded.any() else np.full(2, 0.5)
+            stance = int(np.argmax(w))
+            # Attitude that makes the referenced stance sole flat (every planned sole is).
+            r_ref = tilt(ref.sole_rot[stance].T)
+            r_meas = tilt(quat_matrix(quat / np.linalg.norm(quat)))
+            # 1. CoM relative to each sole, measured minus referenced: (2, 2) [m].
+            delta = (np.einsum("ij,kj->ki", r_meas, meas.com - meas.sole_pos)
+                     - np.einsum("ij,kj->ki", r_ref, ref.com - ref.sole_pos))[:, :2]
+            e = w @ delta
+            if self._delta_prev is not None:
+                rate = w @ (delta - self._delta_prev) / dt
+                a = dt / (dt + 1.0 / (2.0 * math.pi * g.dcm_filter_hz))
+                self._de += a * (rate - self._de)
+            self._delta_prev = delta
+            dcm_error = e + self._de / self.omega
+            dcm_used = _dead(dcm_error, g.dcm_deadband)
+            # 2. DCM feedback: commanded ZMP relative to each sole, base-yaw frame.
+            target = ref.com if reference.zmp_in_base is None else np.asarray(
+                reference.zmp_in_base, float)
+            if not np.isfinite(target).all():
+                target = ref.com
+            offset = g.dcm_gain * dcm_used
+            zmp_rel = np.einsum("ij,kj->ki", r_ref, target - ref.sole_pos)[:, :2] + offset
+            # Into each measured sole's frame (its yaw and tilt relative to the base-yaw frame).
+            sole_axes = np.einsum("ij,kjl->kil", r_meas, meas.sole_rot)
+            zmp_sole = np.einsum("kji,kj->ki", sole_axes,
+                                 np.concatenate([zmp_rel, np.zeros((2, 1))], axis=1))[:, :2]
+            # 3. Distribution.
+            cop, share = distribute(zmp_sole, loaded, self.half_length, self.half_width,
+                                    g.zmp_margin)
+            # 4. Foot damping: torque error about the sole's x and y [N m].
+            tau_target = np.stack([cop[:, 1] * fz, -cop[:, 0] * fz], axis=1)
+            # As a CoP error [m] (torque per newton), less the deadband, back to torque.
+            err = _dead((tq[:, :2] - tau_target) / np.maximum(fz, 1.0)[:, None],
+                        g.cop_deadband) * fz[:, None]
+            leak = np.where(loaded, g.damping_leak_time, g.swing_leak_time)[:, None]
+            rate = np.where(loaded[:, None], g.damping_gain * err, 0.0) - self.damping / leak
+            self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
+            # 5. Force difference (double support only).
+            if loaded.all():
+                want = (share[0] - share[1]) * fz.sum()
+                self.force_difference += dt * (g.force_gain * (want - (fz[0] - fz[1])))
+            self.force_difference -= dt * self.force_difference / g.force_leak_time
+            self.force_difference = float(np.clip(self.force_difference, -g.force_limit,
+                                                  g.force_limit))
+            # 6. Torso attitude towards the referenced roll/pitch.
+            rate = g.posture_gain * _dead(roll_pitch(r_ref) - roll_pitch(r_meas),
+                                          g.posture_deadband) \
+                - self.posture / g.posture_leak_time
+            self.posture = np.clip(self.posture + dt * rate, -g.posture_limit, g.posture_limit)
+        else:
+            offset, cop = zero2, np.zeros((2, 2))
+            dcm_error = zero2
+        correction = self._joint_correction(ref)
+        q = q_ref + correction
+        return BalancerOutput(q, dq_ref, correction, dcm_error, offset, cop,
+                              self.damping.copy(), self.force_difference, self.posture.copy(),
+                              healthy)
+
+    def _joint_correction(self, ref):
+        """(36,) leg joint changes [rad] that realise the sole twists of loops 4-6."""
+        omega = np.array([self.posture[0], self.posture[1], 0.0])
+        lam2 = self.gains.ik_damping ** 2
+        out = np.zeros(N_JOINTS)
+        for k in range(2):
+            dp = -np.cross(omega, ref.sole_pos[k])
+            dp[2] += (-0.5 if k == 0 else 0.5) * self.force_difference
+            dw = -omega + ref.sole_rot[k] @ np.array([self.damping[k, 0], self.damping[k, 1],
+                                                      0.0])
+            jac = ref.jacobian[k]
+            out[self.kin.leg_columns[k]] = np.linalg.solve(
+                jac.T @ jac + lam2 * np.eye(6), jac.T @ np.concatenate([dp, dw]))
+        return out

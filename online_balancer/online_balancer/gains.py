@@ -1,0 +1,79 @@
+"""The balancer's gains and bounds, one frozen dataclass, SI units.
+
+Defaults are the values of ``config/online_balancer.yaml`` (a test compares the two); the host
+(the simulated robot's servo loop here, a robot's RT controller elsewhere) builds this from
+its parameters. ``enabled = False`` is pure playback: the references pass unchanged.
+"""
+
+import math
+from dataclasses import dataclass, fields
+
+from .errors import InvalidGains
+
+
+@dataclass(frozen=True)
+class BalancerGains:
+    """Gains of the five loops (balancer.py names them) and the bounds of their outputs.
+
+    DCM feedback (Englsberger/Caron): the commanded ZMP is the reference ZMP moved by
+    ``dcm_gain`` times the measured DCM error [m/m]; ``dcm_filter_hz`` [Hz] low-passes the CoM
+    velocity error; ``com_height`` [m] sets the LIPM's omega = sqrt(g / com_height);
+    ``dcm_deadband`` [m] of DCM error per axis is ignored (estimation noise, and a simulator or
+    robot close to its model walks best on its plan).
+    ``zmp_margin`` [m]: commanded CoPs stay this far inside each sole's rectangle.
+
+    Foot damping (ankle torque control, Kajita 2010 section III-C): ankle rotation rate
+    ``damping_gain`` [rad/(N m s)] per N m of torque error about the sole's x and y axes,
+    leaking back to the reference with ``damping_leak_time`` [s], at most ``damping_limit``
+    [rad]; a foot out of contact leaks with ``swing_leak_time`` [s]. A CoP error within
+    ``cop_deadband`` [m] is ignored: integrated, the few millimetres by which a position-
+    controlled foot's CoP differs from plan turn the stance foot enough to land the swing foot
+    late.
+
+    Foot force difference control (Kajita 2010 III-D): the legs' length difference changes at
+    ``force_gain`` [m/(N s)] per N of (left - right) force error, leaks with
+    ``force_leak_time`` [s], at most ``force_limit`` [m].
+
+    Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
+    ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
+    with ``posture_leak_time`` [s], at most ``posture_limit`` [rad].
+
+    ``contact_force`` [N]: a sole carrying less is out of contact.
+    ``ik_damping`` [m]: damping of the leg Jacobian inverse (keeps a stretched knee bounded).
+    """
+
+    enabled: bool = True
+    dcm_gain: float = 2.0
+    dcm_filter_hz: float = 20.0
+    com_height: float = 0.75
+    dcm_deadband: float = 0.005
+    zmp_margin: float = 0.015
+    damping_gain: float = 0.02
+    cop_deadband: float = 0.01
+    damping_leak_time: float = 0.3
+    damping_limit: float = 0.2
+    swing_leak_time: float = 0.1
+    force_gain: float = 2.0e-5
+    force_leak_time: float = 1.0
+    force_limit: float = 0.03
+    posture_gain: float = 4.0
+    posture_deadband: float = 0.002
+    posture_leak_time: float = 1.0
+    posture_limit: float = 0.15
+    contact_force: float = 25.0
+    ik_damping: float = 1.0e-3
+
+    def __post_init__(self):
+        for f in fields(self):
+            v = getattr(self, f.name)
+            if f.name == "enabled":
+                if not isinstance(v, bool):
+                    raise InvalidGains(f"balancer enabled must be true or false, got {v!r}")
+                continue
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                    or v < 0.0:
+                raise InvalidGains(f"balancer {f.name} must be a finite number >= 0, got {v!r}")
+        for n in ("dcm_filter_hz", "com_height", "damping_leak_time", "swing_leak_time",
+                  "force_leak_time", "posture_leak_time"):
+            if getattr(self, n) <= 0.0:
+                raise InvalidGains(f"balancer {n} must be > 0, got {getattr(self, n)!r}")

@@ -1,0 +1,110 @@
+"""The balancer on synthetic sensor data: corrections of the right sign, bounded, and none when
+the robot is where its reference says."""
+
+import math
+
+import numpy as np
+import pytest
+
+import h7_description as hd
+from online_balancer import (BalancerGains, InvalidMeasurement, LegKinematics, Measurement,
+                             OnlineBalancer, Reference)
+
+DT = 1e-3
+KIN = LegKinematics()
+Q = hd.reset_pose_array()
+REF = Reference(Q, np.zeros(36))
+FLAT = np.array([0.0, 0.0, 0.0, 1.0])
+
+
+def _pitch_quat(angle):
+    return np.array([0.0, math.sin(angle / 2), 0.0, math.cos(angle / 2)])
+
+
+def _balancer(**kw):
+    return OnlineBalancer(BalancerGains(**kw), kinematics=KIN)
+
+
+def _standing_measurement(bal, imu=FLAT):
+    """Both soles loaded half each, each CoP where the balancer wants it."""
+    f = np.array([[0.0, 0.0, 240.0], [0.0, 0.0, 240.0]])
+    out = bal.step(REF, Measurement(Q, imu, f, np.zeros((2, 3))), DT)
+    cop = out.cop_target
+    tq = np.stack([cop[:, 1] * 240.0, -cop[:, 0] * 240.0, np.zeros(2)], axis=1)
+    bal.reset()
+    return Measurement(Q, imu, f, tq)
+
+
+def _sole_pitch_change(correction, side):
+    """Rotation about the sole's y axis [rad] that ``correction`` gives that sole."""
+    k = hd.names.SIDES.index(side)
+    r0 = KIN.evaluate(Q).sole_rot[k]
+    r1 = KIN.evaluate(Q + correction).sole_rot[k]
+    rel = r0.T @ r1
+    return math.atan2(rel[0, 2], rel[0, 0])
+
+
+def test_robot_on_its_reference_gets_no_correction():
+    bal = _balancer()
+    m = _standing_measurement(bal)
+    for _ in range(500):
+        out = bal.step(REF, m, DT)
+    assert out.healthy
+    assert np.abs(out.correction).max() < 1e-6
+    np.testing.assert_allclose(out.dcm_error, 0.0, atol=1e-4)   # 0.1 mm
+
+
+def test_cop_ahead_of_its_target_turns_the_sole_toe_up_and_stays_bounded():
+    bal = _balancer()
+    f = np.array([[0.0, 0.0, 480.0], [0.0, 0.0, 0.0]])     # the left foot carries all
+    target = bal.step(REF, Measurement(Q, FLAT, f, np.zeros((2, 3))), DT).cop_target[0]
+    bal.reset()
+    x_meas = target[0] + 0.04                                 # measured CoP 4 cm further forward
+    tq = np.array([[target[1] * 480.0, -x_meas * 480.0, 0.0], [0.0, 0.0, 0.0]])
+    m = Measurement(Q, FLAT, f, tq)
+    out = bal.step(REF, m, DT)
+    for _ in range(200):
+        out = bal.step(REF, m, DT)
+    assert out.foot_damping[0, 1] < -0.01                    # turns about -y: toe up
+    assert _sole_pitch_change(out.correction, "l") < -0.01   # and the joints do that
+    for _ in range(5000):
+        out = bal.step(REF, m, DT)
+    assert abs(out.foot_damping[0, 1]) <= bal.gains.damping_limit + 1e-12
+    assert np.abs(out.correction).max() < 2.0 * bal.gains.damping_limit
+
+
+def test_body_leaning_forward_moves_the_zmp_forward_and_turns_the_torso_back():
+    bal = _balancer()
+    m = _standing_measurement(bal, imu=_pitch_quat(math.radians(3.0)))
+    out = bal.step(REF, m, DT)
+    for _ in range(100):
+        out = bal.step(REF, m, DT)
+    # 3 deg of lean moves a CoM 0.75 m up about 39 mm forward of where the plan has it.
+    assert out.dcm_error[0] == pytest.approx(0.75 * math.sin(math.radians(3.0)), rel=0.1)
+    assert out.zmp_command_offset[0] > 0.05
+    assert out.posture[1] < -0.01
+
+
+def test_disabled_is_pure_playback():
+    bal = _balancer(enabled=False)
+    m = Measurement(Q + 0.1, _pitch_quat(0.3), np.full((2, 3), 100.0), np.full((2, 3), 9.0))
+    out = bal.step(REF, m, DT)
+    np.testing.assert_array_equal(out.q, Q)
+    np.testing.assert_array_equal(out.correction, 0.0)
+
+
+def test_unusable_measurement_holds_the_corrections():
+    bal = _balancer()
+    m = _standing_measurement(bal, imu=_pitch_quat(math.radians(3.0)))
+    for _ in range(100):
+        held = bal.step(REF, m, DT)
+    bad = Measurement(np.full(36, np.nan), m.imu_orientation, m.sole_forces, m.sole_torques)
+    out = bal.step(REF, bad, DT)
+    assert not out.healthy
+    np.testing.assert_allclose(out.correction, held.correction)
+
+
+def test_wrong_shape_raises_with_the_shape():
+    bal = _balancer()
+    with pytest.raises(InvalidMeasurement, match=r"\(35,\)"):
+        bal.step(REF, Measurement(np.zeros(35), FLAT, np.zeros((2, 3)), np.zeros((2, 3))), DT)

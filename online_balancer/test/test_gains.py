@@ -1,0 +1,34 @@
+"""BalancerGains: the shipped YAML is the code's defaults; bad values are refused."""
+
+import dataclasses
+import os
+
+import pytest
+import yaml
+
+from online_balancer import BalancerGains, InvalidGains
+
+CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "online_balancer.yaml")
+
+
+def test_yaml_documents_exactly_the_code_defaults():
+    with open(CONFIG) as f:
+        params = yaml.safe_load(f)["online_balancer"]["ros__parameters"]
+    defaults = {f.name: f.default for f in dataclasses.fields(BalancerGains)}
+    assert params == defaults
+
+
+def test_sim_bridge_yaml_declares_the_same_balancer_defaults():
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "h7_sim_bridge", "config",
+                        "h7_sim_bridge.yaml")
+    with open(path) as f:
+        params = yaml.safe_load(f)["h7_sim_bridge"]["ros__parameters"]["balancer"]
+    assert params == {f.name: f.default for f in dataclasses.fields(BalancerGains)}
+
+
+@pytest.mark.parametrize("field,value", [("dcm_gain", -1.0), ("damping_gain", float("nan")),
+                                         ("com_height", 0.0), ("posture_limit", "a"),
+                                         ("enabled", 1), ("force_leak_time", 0.0)])
+def test_bad_gain_is_refused_with_its_value(field, value):
+    with pytest.raises(InvalidGains, match=field):
+        BalancerGains(**{field: value})
