@@ -8,7 +8,10 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import InvalidConfig
+from online_balancer import BalancerGains
+
 from .fall import FallThresholds
+from .model_error import ModelError
 from .sole_feedback import SoleFeedbackGains
 
 
@@ -90,7 +93,11 @@ class SimConfig:
     window, ``self_collision`` makes the links collide with each other (links at most
     ``collision_tree_distance`` joints apart in the kinematic tree, which overlap by
     construction, are exempt), ``solver_iterations`` of PyBullet's contact solver,
-    ``sole_feedback`` the gains of the robot-side sole feedback (sole_feedback.py).
+    ``sole_feedback`` the gains of the robot-side sole feedback (sole_feedback.py; not run
+    while the balancer is enabled, which includes its job), ``balancer`` the gains of the
+    Online Balancer that the simulated robot runs in its servo loop (online_balancer),
+    ``model_error`` how the simulated robot differs from the model (model_error.py; all off
+    by default), ``push_duration`` [s] of a push given as a wrench.
     """
 
     timestep: float = 1e-3
@@ -104,6 +111,9 @@ class SimConfig:
     fall: FallThresholds = field(default_factory=FallThresholds)
     payload: PayloadLimits = field(default_factory=PayloadLimits)
     sole_feedback: SoleFeedbackGains = field(default_factory=SoleFeedbackGains)
+    balancer: BalancerGains = field(default_factory=BalancerGains)
+    model_error: ModelError = field(default_factory=ModelError)
+    push_duration: float = 0.1
 
     def __post_init__(self):
         _positive("timestep", self.timestep)
@@ -111,5 +121,6 @@ class SimConfig:
             raise InvalidConfig(f"timestep above 10 ms is too coarse for the servos: "
                                 f"{self.timestep}")
         _positive("gravity", self.gravity)
+        _positive("push_duration", self.push_duration)
         if int(self.solver_iterations) < 1:
             raise InvalidConfig(f"solver_iterations must be >= 1, got {self.solver_iterations}")

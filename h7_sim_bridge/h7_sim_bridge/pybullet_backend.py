@@ -13,6 +13,14 @@ Choices (measured numbers in README.md):
 - Sole feedback (sole_feedback.py): before every tick the ankle pitch/roll motor targets are
   the references plus offsets that turn a measured sole tilt back to flat (robot side of
   /joint_commands; a deadband keeps flat-footed playback unchanged).
+- Online Balancer (online_balancer): when enabled, the simulated robot runs it in its servo
+  loop, every tick, as a real robot's RT controller would: the motor targets are the
+  references modified from the sole wrenches, IMU attitude and joint encoders of that very
+  tick (sensors that are a tick old at most). It replaces the sole feedback, whose job (a
+  rocking foot pressed flat) its foot damping does.
+- Pushes (disturbance.py): forces/torques in odom at a link's centre of mass for a duration.
+- Model error (model_error.py): a perturbed copy of the URDF (masses, centres of mass), a
+  servo delay line and softer servos, sensor noise and bias, friction, floor tiles.
 - Ground: an infinite plane (GEOM_PLANE) at ``ground_height``; friction see ContactParams.
 - Payload: a separate small sphere body of the payload's mass held by a JOINT_FIXED constraint
   at the attach point. That is exactly the point mass at a position in the link that the
@@ -23,16 +31,23 @@ Choices (measured numbers in README.md):
 import dataclasses
 import logging
 import math
+import os
+import tempfile
+from collections import deque
 
 import numpy as np
 import pybullet as p
 
 import h7_description as hd
 
+from online_balancer import Measurement, OnlineBalancer, Reference
+
 from .backend import SimBackend
 from .config import SimConfig
+from .disturbance import PushSchedule, make_push
 from .errors import BackendClosed, InvalidPayload, InvalidReference, UnknownLink
 from .fall import check_fall
+from .model_error import SensorNoise, floor_tiles, perturb_urdf
 from .observation import SIDES, Observation
 from .sole_feedback import SoleFeedback
 from .zmp import cross, measured_zmp
@@ -68,9 +83,24 @@ class PyBulletBackend(SimBackend):
         p.setTimeStep(self.timestep, physicsClientId=c)
         p.setPhysicsEngineParameter(numSolverIterations=int(self.config.solver_iterations),
                                     physicsClientId=c)
+        err = self.config.model_error
+        self._rng = np.random.default_rng(err.seed)
         self._plane = self._make_plane()
-        self._robot = hd.load_pybullet(c, base_position=(0.0, 0.0, _LOAD_HEIGHT),
-                                       self_collision=self.config.self_collision)
+        self._tiles = self._make_floor_tiles() if err.floor_step > 0.0 else []
+        self.applied_model_error = {}
+        urdf = None
+        if err.mass_scale > 0.0 or err.com_offset > 0.0:
+            with open(hd.urdf_path()) as f:
+                text, self.applied_model_error = perturb_urdf(f.read(), err, self._rng)
+            fd, urdf = tempfile.mkstemp(suffix=".urdf", prefix="h7_model_error_")
+            with os.fdopen(fd, "w") as f:
+                f.write(text)
+        try:
+            self._robot = hd.load_pybullet(c, base_position=(0.0, 0.0, _LOAD_HEIGHT),
+                                           self_collision=self.config.self_collision, urdf=urdf)
+        finally:
+            if urdf is not None:
+                os.unlink(urdf)
         self._index_model()
         if self.config.self_collision:
             self._exempt_neighbour_collisions(self.config.collision_tree_distance)
@@ -80,6 +110,14 @@ class PyBulletBackend(SimBackend):
         self._payload = None
         self._warned_clamp = ()
         self._sole_feedback = SoleFeedback(self.config.sole_feedback)
+        self._noise = SensorNoise(err, len(self.joint_names), self._rng)
+        self._delay_ticks = int(round(err.servo_delay / self.timestep))
+        self._delay = deque(maxlen=self._delay_ticks + 1)
+        self.balancer = OnlineBalancer(self.config.balancer) \
+            if self.config.balancer.enabled else None
+        self.balancer_output = None
+        self._zmp_in_base = None
+        self._pushes = PushSchedule()
         # Indices (into joint_names) and PyBullet ids of the ankle pitch and roll joints, in
         # SoleFeedback.offset order (l pitch, l roll, r pitch, r roll), fixed for the hot path.
         self._ankle_cols = [self.joint_names.index(f"{s}_ankle_{a}")
@@ -103,9 +141,10 @@ class PyBulletBackend(SimBackend):
                                      visualFramePosition=(0.0, 0.0,
                                                           -_GROUND_VISUAL_HALF_EXTENTS[2]),
                                      rgbaColor=(0.75, 0.78, 0.8, 1.0), physicsClientId=c)
-        return p.createMultiBody(0.0, shape, visual,
-                                 basePosition=(0.0, 0.0, self.config.contact.ground_height),
-                                 physicsClientId=c)
+        # Under floor tiles the plane only catches what falls off their edge.
+        below = 0.1 if self.config.model_error.floor_step > 0.0 else 0.0
+        return p.createMultiBody(0.0, shape, visual, basePosition=(
+            0.0, 0.0, self.config.contact.ground_height - below), physicsClientId=c)
 
     def _index_model(self):
         c, r = self._client, self._robot
@@ -155,13 +194,29 @@ class PyBulletBackend(SimBackend):
                     p.setCollisionFilterPair(self._robot, self._robot, a, b, 0,
                                              physicsClientId=self._client)
 
+    def _make_floor_tiles(self):
+        """Static boxes, one per floor tile, their tops at the tile heights (model_error.py)."""
+        c, err = self._client, self.config.model_error
+        centres, heights = floor_tiles(err, self._rng)
+        depth = 0.05
+        half = (err.floor_tile / 2.0, err.floor_tile / 2.0, depth / 2.0)
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        visual = p.createVisualShape(p.GEOM_BOX, halfExtents=half,
+                                     rgbaColor=(0.7, 0.72, 0.75, 1.0), physicsClientId=c)
+        base = self.config.contact.ground_height
+        return [p.createMultiBody(0.0, shape, visual, basePosition=(
+            float(x), float(y), base + float(h) - depth / 2.0), physicsClientId=c)
+            for (x, y), h in zip(centres, heights)]
+
     def _set_friction(self):
         cp = self.config.contact
+        mu = self.config.model_error.friction or cp.lateral_friction
         # PyBullet multiplies the coefficients of the two bodies: split them evenly.
-        kw = dict(lateralFriction=math.sqrt(cp.lateral_friction),
+        kw = dict(lateralFriction=math.sqrt(mu),
                   spinningFriction=math.sqrt(cp.spinning_friction),
                   restitution=math.sqrt(cp.restitution), physicsClientId=self._client)
-        p.changeDynamics(self._plane, -1, **kw)
+        for ground in [self._plane] + self._tiles:
+            p.changeDynamics(ground, -1, **kw)
         for link in self._foot_side:
             p.changeDynamics(self._robot, link, **kw)
 
@@ -200,16 +255,24 @@ class PyBulletBackend(SimBackend):
             raise InvalidReference(f"{name} has non-finite values at joints {bad}")
         return a
 
-    def _apply_references(self):
+    @property
+    def _servo_side(self):
+        """True when the motor targets are set every tick (balancer, delay, pushes)."""
+        return self.balancer is not None or self._delay_ticks > 0 or bool(self._pushes)
+
+    def _apply_references(self, q=None, dq=None):
         n = len(self._joint_ids)
         servo = self.config.servo
         if getattr(self, "_gain_lists", (None,))[0] is not servo:
-            self._gain_lists = (servo, [servo.position_gain] * n, [servo.velocity_gain] * n,
+            kp = servo.position_gain * self.config.model_error.stiffness_scale
+            self._gain_lists = (servo, [kp] * n, [servo.velocity_gain] * n,
                                 self._effort.tolist())
         _, kp, kd, effort = self._gain_lists
+        q = self._q_ref if q is None else q
+        dq = self._dq_ref if dq is None else dq
         p.setJointMotorControlArray(
             self._robot, self._joint_ids, p.POSITION_CONTROL,
-            targetPositions=self._q_ref.tolist(), targetVelocities=self._dq_ref.tolist(),
+            targetPositions=q.tolist(), targetVelocities=dq.tolist(),
             positionGains=kp, velocityGains=kd, forces=effort, physicsClientId=self._client)
 
     # ------------------------------------------------------------------ interface
@@ -291,6 +354,10 @@ class PyBulletBackend(SimBackend):
         self._q_ref = q.copy()
         self._dq_ref = np.zeros_like(q)
         self._sole_feedback.reset()
+        if self.balancer is not None:
+            self.balancer.reset()
+        self._delay.clear()
+        self._pushes.clear()
         self._apply_references()
         self._ticks = 0
         self._standing_height = float(pos[2])
@@ -325,18 +392,110 @@ class PyBulletBackend(SimBackend):
         if n < 1:
             return
         c = self._client
-        feedback = self._sole_feedback.gains.enabled
-        for _ in range(n - 1):
-            if feedback:
+        feedback = self._sole_feedback.gains.enabled and self.balancer is None
+        for i in range(n):
+            if i == n - 1:
+                # The IMU's acceleration is the finite difference over the last tick.
+                self._v_prev = self._imu_velocity()
+                self._v_prev_valid = True
+            if self._servo_side:
+                self._servo_tick()
+            elif feedback:
                 self._apply_sole_feedback()
             p.stepSimulation(physicsClientId=c)
-        # The IMU's acceleration is the finite difference over the last tick.
-        self._v_prev = self._imu_velocity()
-        self._v_prev_valid = True
-        if feedback:
-            self._apply_sole_feedback()
-        p.stepSimulation(physicsClientId=c)
-        self._ticks += n
+            self._ticks += 1
+
+    def _servo_tick(self):
+        """The robot's servo loop for one tick: balancer on this tick's sensors, the servo
+        delay line, then the motor targets; and the pushes acting now."""
+        q, dq = self._q_ref, self._dq_ref
+        if self.balancer is not None:
+            out = self.balancer.step(Reference(q, dq, self._zmp_in_base), self.measure(),
+                                     self.timestep)
+            self.balancer_output = out
+            q = np.clip(out.q, self._lower, self._upper)
+            dq = out.dq
+        if self._delay_ticks > 0:
+            self._delay.append((q, dq))
+            q, dq = self._delay[0]
+        self._apply_references(q, dq)
+        t = self.time
+        for push in self._pushes.active(t):
+            li = self._link_index[push.link]
+            if li == -1:
+                com = p.getBasePositionAndOrientation(self._robot, physicsClientId=self._client)[0]
+            else:
+                com = p.getLinkState(self._robot, li, computeForwardKinematics=1,
+                                     physicsClientId=self._client)[0]
+            p.applyExternalForce(self._robot, li, push.force.tolist(), com, p.WORLD_FRAME,
+                                 physicsClientId=self._client)
+            if np.any(push.torque):
+                p.applyExternalTorque(self._robot, li, push.torque.tolist(), p.WORLD_FRAME,
+                                      physicsClientId=self._client)
+
+    def measure(self):
+        """The balancer's sensors now (online_balancer.Measurement): joint encoders, the IMU's
+        attitude and the sole wrenches, with the model error's noise and bias."""
+        c, r = self._client, self._robot
+        js = p.getJointStates(r, self._joint_ids, physicsClientId=c)
+        q = self._noise.joints(np.array([s[0] for s in js]))
+        _, orn, _ = self._base_link_pose()
+        roll, pitch = self._noise.tilt()
+        if roll or pitch:
+            orn = np.array(p.multiplyTransforms((0, 0, 0), tuple(orn), (0, 0, 0),
+                                                p.getQuaternionFromEuler((roll, pitch, 0.0)))[1])
+        links = p.getLinkStates(r, self._sole_ids, computeForwardKinematics=1,
+                                physicsClientId=c)
+        sole_pos = np.array([links[k][4] for k in range(2)])
+        sole_rot = np.array([np.reshape(p.getMatrixFromQuaternion(links[k][5]), (3, 3))
+                             for k in range(2)])
+        forces, torques, _ = self._contact_wrenches(sole_pos, sole_rot)
+        forces, torques = self._noise.wrench(forces, torques)
+        return Measurement(q, orn, forces, torques)
+
+    def set_zmp_reference(self, zmp_in_base):
+        """The desired ZMP (3,) [m] in the referenced base_link frame for the next ticks, or
+        None (the balancer then regulates about the referenced CoM's ground projection)."""
+        self._zmp_in_base = None if zmp_in_base is None else np.asarray(zmp_in_base, float)
+
+    def apply_push(self, link, force, torque=(0.0, 0.0, 0.0), duration=None):
+        """Push ``link`` with ``force`` [N] and ``torque`` [N m] in odom at its centre of mass
+        from now for ``duration`` [s] (default ``config.push_duration``). Raises UnknownLink
+        or disturbance.InvalidDisturbance; nothing is applied then."""
+        self._check_open()
+        if link not in self._link_index:
+            raise UnknownLink(f"push link {link!r} is not a link of the H7")
+        d = self.config.push_duration if duration is None else float(duration)
+        push = make_push(link, force, torque, self.time, d)
+        self._pushes.add(push)
+        _log.info("push of %.2f N s on %s at %.3f s", push.impulse, link, self.time)
+        return push
+
+    def save_state(self):
+        """A token restoring physics, time, servo and balancer state (``restore_state``)."""
+        self._check_open()
+        sid = p.saveState(physicsClientId=self._client)
+        bal = None if self.balancer is None else self.balancer.state()
+        return (sid, self._ticks, self._q_ref.copy(), self._dq_ref.copy(), bal,
+                list(self._delay), self._v_prev, self._zmp_in_base)
+
+    def restore_state(self, token):
+        self._check_open()
+        sid, ticks, q, dq, bal, delay, v_prev, zmp = token
+        p.restoreState(stateId=sid, physicsClientId=self._client)
+        self._ticks, self._q_ref, self._dq_ref = ticks, q.copy(), dq.copy()
+        if bal is not None:
+            self.balancer.restore(bal)
+        self._delay.clear()
+        self._delay.extend(delay)
+        self._v_prev, self._zmp_in_base = v_prev, zmp
+        self._pushes.clear()
+        self._apply_references()
+
+    def link_mass(self, link):
+        """Mass [kg] of ``link`` as simulated."""
+        return float(p.getDynamicsInfo(self._robot, self._link_index[link],
+                                       physicsClientId=self._client)[0])
 
     def _apply_sole_feedback(self):
         """One tick of SoleFeedback: ankle references = planned + offsets from sole tilt."""
@@ -362,8 +521,8 @@ class PyBulletBackend(SimBackend):
     def _contact_wrenches(self, sole_pos, sole_rot):
         """Ground reaction per foot about its sole origin in its sole frame, and the links in
         ground contact."""
-        cps = p.getContactPoints(bodyA=self._robot, bodyB=self._plane,
-                                 physicsClientId=self._client)
+        cps = [cp for cp in p.getContactPoints(bodyA=self._robot, physicsClientId=self._client)
+               if cp[2] != self._robot]
         if not cps:
             return np.zeros((2, 3)), np.zeros((2, 3)), ()
         link = np.array([cp[3] for cp in cps])
@@ -407,7 +566,7 @@ class PyBulletBackend(SimBackend):
         self._check_open()
         c, r = self._client, self._robot
         js = p.getJointStates(r, self._joint_ids, physicsClientId=c)
-        q = np.array([s[0] for s in js])
+        q = self._noise.joints(np.array([s[0] for s in js]))
         dq = np.array([s[1] for s in js])
         tau = np.array([s[3] for s in js])
         base_pos, base_orn, com = self._base_link_pose()
@@ -425,6 +584,7 @@ class PyBulletBackend(SimBackend):
         acc = (v_imu - self._v_prev) / self.timestep if self._v_prev_valid else np.zeros(3)
         specific_force = acc + np.array([0.0, 0.0, self.config.gravity])
         forces, torques, ground = self._contact_wrenches(sole_pos, sole_rot)
+        forces, torques = self._noise.wrench(forces, torques)
         cp = self.config.contact
         zmp, valid = measured_zmp(sole_pos, sole_orn, forces, torques,
                                   ground_height=cp.ground_height,
