@@ -45,3 +45,59 @@ h7_sim_bridge:
       leak_time: 0.5           # [s] the offset returns to 0 with this time constant
       limit: 0.15              # [rad] largest offset per ankle joint
       deadband: 0.001          # [rad] tilt ignored (a flat foot's contact jitter is ~0.0005)
+    # Pushes: /sim/external_wrench (geometry_msgs/WrenchStamped; header.frame_id = link,
+    # force/torque in odom at the link's centre of mass) act this long from their receipt.
+    external_wrench_duration: 0.1   # [s]
+    # /balancer/correction (what the balancer added to the leg references) rate [Hz].
+    balancer_rate: 100.0
+    # [s] without a /balancer/reference sample this close, the balancer regulates about the
+    # referenced CoM's ground projection (standing) instead of the plan's desired ZMP.
+    balancer_reference_max_gap: 0.05
+    # The Online Balancer, run by the simulated robot in its 1 kHz servo loop (fixed at start;
+    # online_balancer/config/online_balancer.yaml documents every gain). enabled: false =
+    # pure playback of the references (the sole_feedback above then runs if its gain > 0).
+    balancer:
+      enabled: true
+      dcm_gain: 2.0            # commanded ZMP = reference + dcm_gain x DCM error
+      dcm_filter_hz: 20.0      # [Hz] low-pass of the CoM velocity error
+      dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)
+      com_height: 0.75         # [m] LIPM height (omega = sqrt(g / com_height))
+      zmp_margin: 0.015        # [m] CoP targets this far inside the sole edges
+      damping_gain: 0.02       # [rad/(N m s)] foot damping: sole rotation rate per N m error
+      damping_leak_time: 0.3   # [s]
+      cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
+      damping_limit: 0.2       # [rad]
+      swing_leak_time: 0.1     # [s] a foot in the air returns to its reference
+      force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
+      force_leak_time: 1.0     # [s]
+      force_limit: 0.03        # [m]
+      posture_gain: 4.0        # [1/s] torso attitude error to base rotation rate
+      posture_deadband: 0.002   # [rad] attitude error ignored
+      posture_leak_time: 1.0   # [s]
+      posture_limit: 0.15      # [rad]
+      contact_force: 25.0      # [N] a sole carrying less is out of contact
+      ik_damping: 0.001        # damping of the leg Jacobian inverse
+    # How the simulated robot differs from the model (model_error.py; fixed at start). preset:
+    # none (the simulator is the model) or realistic (every error below on at the magnitudes
+    # of model_error.py); a field set away from its default here overrides the preset.
+    model_error:
+      preset: none
+      seed: 0
+      mass_scale: 0.0          # links' masses x U(1 -/+ this)
+      com_offset: 0.0          # [m] links' centres of mass moved up to this far
+      servo_delay: 0.0         # [s]
+      stiffness_scale: 1.0     # x servo.position_gain
+      encoder_noise: 0.0       # [rad] std
+      encoder_bias: 0.0        # [rad] up to
+      imu_noise: 0.0           # [rad] roll/pitch std
+      imu_bias: 0.0            # [rad] up to
+      gyro_noise: 0.0          # [rad/s] std
+      accel_noise: 0.0         # [m/s^2] std
+      force_noise: 0.0         # [N] std
+      force_bias: 0.0          # [N] up to
+      torque_noise: 0.0        # [N m] std
+      torque_bias: 0.0         # [N m] up to
+      friction: 0.0            # sole/ground friction coefficient (0: contact.lateral_friction)
+      floor_step: 0.0          # [m] floor tiles at heights up to +/- this
+      floor_tile: 0.5          # [m] tile size
+      floor_extent: 10.0       # [m] tiles cover +/- this around the start

@@ -15,12 +15,13 @@ import math
 import signal
 import sys
 import time
+from dataclasses import fields, replace
 
 import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PointStamped, WrenchStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
@@ -30,9 +31,14 @@ from trajectory_msgs.msg import JointTrajectory
 
 import h7_description as hd
 
+from online_balancer import BalancerGains
+
+from .balancer_reference import BalancerReferenceBuffer
 from .config import ContactParams, PayloadLimits, ServoGains, SimConfig
+from .disturbance import InvalidDisturbance
 from .errors import InvalidPayload, InvalidReference, SimBridgeError, UnknownLink
 from .fall import FallThresholds
+from .model_error import ModelError, preset
 from .observation import SIDES
 from .pybullet_backend import PyBulletBackend
 from .reference_buffer import ReferenceBuffer
@@ -72,10 +78,17 @@ _DEFAULTS = {
     "sole_feedback.leak_time": SoleFeedbackGains.leak_time,
     "sole_feedback.limit": SoleFeedbackGains.limit,
     "sole_feedback.deadband": SoleFeedbackGains.deadband,
+    "external_wrench_duration": SimConfig.push_duration,
+    "balancer_rate": 100.0,
+    "balancer_reference_max_gap": 0.05,
+    "model_error.preset": "none",
+    **{f"balancer.{f.name}": f.default for f in fields(BalancerGains)},
+    **{f"model_error.{f.name}": f.default for f in fields(ModelError)},
 }
 #: Parameters fixed at start (changing them needs a restart).
 _READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead"} | {
-    k for k in _DEFAULTS if k.startswith(("contact.", "payload.", "sole_feedback."))}
+    k for k in _DEFAULTS if k.startswith(("contact.", "payload.", "sole_feedback.", "balancer.",
+                                          "model_error."))}
 
 
 def _stamp(msg_stamp, ns):
@@ -112,7 +125,11 @@ class SimBridgeNode(Node):
                 gain=float(p["sole_feedback.gain"]),
                 leak_time=float(p["sole_feedback.leak_time"]),
                 limit=float(p["sole_feedback.limit"]),
-                deadband=float(p["sole_feedback.deadband"])))
+                deadband=float(p["sole_feedback.deadband"])),
+            balancer=BalancerGains(**{f.name: type(f.default)(p[f"balancer.{f.name}"])
+                                      for f in fields(BalancerGains)}),
+            model_error=self._model_error_from(p),
+            push_duration=float(p["external_wrench_duration"]))
         self._rates_from(p)
         self._backend = PyBulletBackend(self._config)
         obs = self._backend.reset()
@@ -120,6 +137,7 @@ class SimBridgeNode(Node):
         self._dt_ns = int(round(self._dt * 1e9))
         self._buffer = ReferenceBuffer(self._dt, initial_positions=obs.joint_positions,
                                        max_lead=float(p["max_reference_lead"]))
+        self._zmp_ref = BalancerReferenceBuffer(float(p["balancer_reference_max_gap"]))
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._pub_clock = self.create_publisher(Clock, "/clock", 10)
@@ -133,12 +151,17 @@ class SimBridgeNode(Node):
         # Deep enough for a burst of re-sent chunks (the manager keeps about 3 in flight).
         self.create_subscription(JointTrajectory, "/joint_commands", self._on_commands, 50)
         self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, 10)
+        self.create_subscription(Path, "/balancer/reference", self._on_balancer_reference, 50)
+        self.create_subscription(WrenchStamped, "/sim/external_wrench", self._on_wrench, 10)
+        self._pub_correction = self.create_publisher(JointState, "/balancer/correction", 10)
+        self._leg_columns = [hd.JOINT_NAMES.index(n) for n in hd.LEFT_LEG + hd.RIGHT_LEG]
 
         self._last_refs = None
         self._stop = False
         self._fallen = False
         self._contact_state = ((), ())
         self.stats = {"chunks_accepted": 0, "chunks_rejected": 0, "payload_rejected": 0,
+                      "pushes": 0, "pushes_rejected": 0,
                       "ticks": 0, "step_time_s": 0.0, "wait_time_s": 0.0}
         self._wall0 = time.perf_counter()
         self._pace_origin = (self._wall0, 0)
@@ -151,6 +174,16 @@ class SimBridgeNode(Node):
         self._publish_state(obs)
 
     # ------------------------------------------------------------------ parameters
+    @staticmethod
+    def _model_error_from(p):
+        """The preset's errors, with every model_error.<field> set away from its default
+        taking precedence (fields default to off)."""
+        err = preset(str(p["model_error.preset"]), int(p["model_error.seed"]))
+        changes = {f.name: type(f.default)(p[f"model_error.{f.name}"])
+                   for f in fields(ModelError)
+                   if f.name != "seed" and p[f"model_error.{f.name}"] != f.default}
+        return replace(err, **changes)
+
     @staticmethod
     def _servo_from(p):
         return ServoGains(position_gain=float(p["servo.position_gain"]),
@@ -167,12 +200,13 @@ class SimBridgeNode(Node):
     def _rates_from(self, p):
         dt = float(p["timestep"]) if "timestep" in p else self._dt
         for n in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
-                  "wait_timeout"):
+                  "wait_timeout", "balancer_rate"):
             v = float(p[n])
             if not (math.isfinite(v) and v > 0):
                 raise SimBridgeError(f"{n} must be > 0, got {v!r}")
         self._clock_every = max(1, int(round(1.0 / (float(p["clock_rate"]) * dt))))
         self._state_every = max(1, int(round(1.0 / (float(p["state_rate"]) * dt))))
+        self._balancer_every = max(1, int(round(1.0 / (float(p["balancer_rate"]) * dt))))
         self._diag_period = 1.0 / float(p["diagnostics_rate"])
         self._rtf_target = float(p["real_time_factor"])
         self._wait_timeout = float(p["wait_timeout"])
@@ -252,6 +286,31 @@ class SimBridgeNode(Node):
         self.get_logger().info(f"payload {msg.inertia.m} kg at {com} m in {link!r}"
                                if msg.inertia.m > 0 else "payload cleared")
 
+    def _on_balancer_reference(self, msg):
+        try:
+            times = np.array([p.header.stamp.sec + 1e-9 * p.header.stamp.nanosec
+                              for p in msg.poses], dtype=float)
+            z = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z]
+                          for p in msg.poses], dtype=float).reshape(-1, 3)
+            self._zmp_ref.insert(times, z)
+        except InvalidReference as e:
+            self.get_logger().error(f"/balancer/reference rejected: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _on_wrench(self, msg):
+        f, t = msg.wrench.force, msg.wrench.torque
+        link = msg.header.frame_id or hd.BASE_LINK
+        try:
+            push = self._backend.apply_push(link, (f.x, f.y, f.z), (t.x, t.y, t.z))
+        except (InvalidDisturbance, UnknownLink) as e:
+            self.stats["pushes_rejected"] += 1
+            self.get_logger().error(f"/sim/external_wrench rejected: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        self.stats["pushes"] += 1
+        self.get_logger().info(f"push on {link}: {push.impulse:.2f} N s over "
+                               f"{push.duration:.3f} s at {self._backend.time:.3f} s")
+
     # ------------------------------------------------------------------ loop
     def can_step(self):
         """True when the next tick may be simulated (lockstep: its reference is buffered)."""
@@ -272,7 +331,9 @@ class SimBridgeNode(Node):
         if last is None or not (np.array_equal(q, last[0]) and np.array_equal(dq, last[1])):
             self._backend.set_joint_references(q, dq)
             self._last_refs = (np.array(q), np.array(dq))
+        self._backend.set_zmp_reference(self._zmp_ref.at(k * self._dt))
         self._backend.step()
+        self._zmp_ref.discard_before(k * self._dt)
         self._buffer.discard_before(k + 1)
         if k % self._clock_every == 0:
             msg = Clock()
@@ -280,6 +341,8 @@ class SimBridgeNode(Node):
             self._pub_clock.publish(msg)
         if k % self._state_every == 0:
             self._publish_state(self._backend.observe())
+        if k % self._balancer_every == 0 and self._backend.balancer_output is not None:
+            self._publish_correction(self._backend.balancer_output, k * self._dt_ns)
         self.stats["ticks"] += 1
         self.stats["step_time_s"] += time.perf_counter() - t0
 
@@ -365,6 +428,14 @@ class SimBridgeNode(Node):
         self._pub_odom.publish(od)
         self._events(obs, ns)
 
+    def _publish_correction(self, out, ns):
+        """What the balancer added to the leg references [rad] (the other joints: nothing)."""
+        js = JointState()
+        _stamp(js.header.stamp, ns)
+        js.name = [hd.JOINT_NAMES[i] for i in self._leg_columns]
+        js.position = out.correction[self._leg_columns].tolist()
+        self._pub_correction.publish(js)
+
     def _events(self, obs, ns):
         statuses = []
         if obs.fall.fallen != self._fallen:
@@ -427,8 +498,22 @@ class SimBridgeNode(Node):
                      _kv("payload", self._backend.payload),
                      _kv("sole_feedback_offset_deg", np.round(np.degrees(
                          self._backend.sole_feedback_offsets), 2).tolist()),
+                     *self._balancer_values(),
                      _kv("fallen", self._fallen)]
         self._publish_diag([st], ticks * self._dt_ns)
+
+    def _balancer_values(self):
+        out = self._backend.balancer_output
+        if out is None:
+            return [_kv("balancer", "off")]
+        return [_kv("balancer", "on" if out.healthy else "holding (bad measurement)"),
+                _kv("dcm_error_mm", np.round(1e3 * out.dcm_error, 1).tolist()),
+                _kv("zmp_command_offset_mm", np.round(1e3 * out.zmp_command_offset, 1).tolist()),
+                _kv("foot_damping_deg", np.round(np.degrees(out.foot_damping), 2).tolist()),
+                _kv("posture_deg", np.round(np.degrees(out.posture), 2).tolist()),
+                _kv("force_difference_mm", round(1e3 * out.force_difference, 2)),
+                _kv("model_error", self._config.model_error != ModelError()),
+                _kv("pushes", self.stats["pushes"])]
 
     def request_stop(self):
         """Leave spin_loop at the next iteration (SIGTERM)."""
