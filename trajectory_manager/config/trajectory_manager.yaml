@@ -48,6 +48,9 @@ trajectory_manager:
     # real-time simulator.
     wait_for_generation: true
     generation_wait_timeout: 2.0
+    # [s] spacing of the desired-ZMP samples (planned base_link frame) sent with every chunk on
+    # /balancer/reference for the robot's Online Balancer (5 ms = the generator's grid).
+    balancer_reference_period: 0.005
 
     # --- publishing and input limits ---
     # [s, sim time] /walking/executed period (<= 100 Hz).
@@ -69,3 +72,11 @@ trajectory_manager:
     # [s, wall time] while sim time stands still this long, resend the buffered references
     # from now (a simulator that started late or lost a chunk would wait forever in lockstep).
     stall_resend_period: 0.2
+
+    # --- fall reaction (fall_reaction.py) ---
+    # [rad] /imu tilt (base z against up) that is a fall (20 deg, as the simulator's criterion):
+    # safe_stop for good, no more requests, the reference of that instant held.
+    fall_tilt: 0.3490658504
+    # false: no reaction to a fall (the robot keeps being commanded).
+    fall_reaction: true
+

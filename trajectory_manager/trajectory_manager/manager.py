@@ -19,9 +19,9 @@ from .acceptance import Decision, Jump, Reason, judge, measure_jump
 from .balancer import Balancer
 from .errors import InvalidParameter, MalformedTrajectory
 from .params import ManagerParams
-from .sampling import interp_zmp, sample_trajectory
+from .sampling import interp_zmp, sample_trajectory, zmp_in_base
 from .schedule import Phase, RequestScheduler, RequestState, walking_phase
-from .store import resample_zmp
+from .store import resample_root, resample_zmp
 from .watchdog import FeedbackWatchdog
 
 _log = logging.getLogger(__name__)
@@ -74,6 +74,7 @@ class TrajectoryManager:
         self.scheduler = RequestScheduler(self.params.schedule,
                                           self.params.acceptance.time_tolerance)
         self.watchdog = FeedbackWatchdog(self.params.watchdog)
+        self._fall = None         # (sim time, reason) once a fall is latched
         self._chain = []          # accepted trajectories, sorted by start_time
         self._starts = []
         self._events = []
@@ -87,6 +88,25 @@ class TrajectoryManager:
     def phase(self):
         """Phase at the last update."""
         return self._phase
+
+    @property
+    def fallen(self):
+        """(sim time [s], reason) of the latched fall, or None."""
+        return self._fall
+
+    def fall(self, now, reason):
+        """The robot fell (or is beyond recovery) at sim time ``now`` [s]: go to safe_stop for
+        good, ask for nothing more, hold the reference of that instant (fall_reaction.py)."""
+        if self._fall is not None:
+            return
+        self.hold_pose = self.reference_at(np.array([now]), balanced=False).positions[0].copy()
+        self._fall = (float(now), str(reason))
+        self._chain.clear()
+        self._starts.clear()
+        for req in self.scheduler.open_requests():
+            req.state = RequestState.EXPIRED
+        self._emit("fall", "ERROR", f"fall at {now:.3f} s: {reason}; safe_stop, no more "
+                   "walking commands", {"time": f"{now:.6f}", "reason": str(reason)})
 
     @property
     def feedback_ok(self):
@@ -158,12 +178,12 @@ class TrajectoryManager:
             del self._starts[:i]
         requests = []
         req = self.scheduler.due(now, self._chain[-1] if self._chain else None,
-                                 self._feedback_ok)
+                                 self._feedback_ok and self._fall is None)
         if req is not None:
             requests.append(req)
         executing = self.executing_at(now)
         phase = walking_phase(now, executing, bool(self._starts) and self._starts[-1] > now,
-                              self._feedback_ok)
+                              self._feedback_ok and self._fall is None)
         if phase is not self._phase:
             self._emit("phase", "OK", f"{self._phase.value} -> {phase.value}",
                        {"phase": phase.value, "time": f"{now:.6f}"})
@@ -226,7 +246,7 @@ class TrajectoryManager:
                             new.velocities[0])
         req = self.scheduler.find(t2)
         decision = judge(trajectory, arrival_time, req, self.executing_id_at(t2), jump,
-                         self.params.acceptance, self._feedback_ok)
+                         self.params.acceptance, self._feedback_ok and self._fall is None)
         if req is not None and req.state is RequestState.OPEN:
             req.state = RequestState.ACCEPTED if decision.accepted else RequestState.REJECTED
         if decision.accepted:
@@ -240,10 +260,18 @@ class TrajectoryManager:
     def attach_zmp(self, start_time, times, zmp_xy):
         """Attach desired ZMP samples (M,) [s] / (M, 2) [m, odom] to the accepted trajectory
         starting at ``start_time``; returns True if one was found."""
+        return self._attach(start_time, "zmp_desired", resample_zmp, times, zmp_xy)
+
+    def attach_root(self, start_time, times, poses):
+        """Attach base_link poses (M,) [s] / (M, 7) [m, quaternion xyzw, odom] to the accepted
+        trajectory starting at ``start_time``; returns True if one was found."""
+        return self._attach(start_time, "root_pose", resample_root, times, poses)
+
+    def _attach(self, start_time, name, resample, times, values):
         tol = self.params.acceptance.time_tolerance
         for k, traj in enumerate(self._chain):
             if abs(traj.start_time - start_time) <= tol:
-                self._chain[k] = replace(traj, zmp_desired=resample_zmp(traj, times, zmp_xy))
+                self._chain[k] = replace(traj, **{name: resample(traj, times, values)})
                 return True
         return False
 
@@ -295,6 +323,17 @@ class TrajectoryManager:
         times = t_from + tick * np.arange(int(n_ticks))
         ref = self.reference_at(times)
         return Chunk(times, ref.positions, ref.velocities)
+
+    def zmp_in_base_at(self, times):
+        """Desired ZMP (M, 3) [m] in the planned base_link frame of the trajectory in force at
+        each time (the balancer's reference); NaN where none or not yet attached."""
+        times = np.asarray(times, dtype=float).reshape(-1)
+        out = np.full((times.shape[0], 3), np.nan)
+        seg = np.searchsorted(np.asarray(self._starts), times, side="right") - 1
+        for k in np.unique(seg[seg >= 0]):
+            rows = seg == k
+            out[rows] = zmp_in_base(self._chain[k], times[rows])
+        return out
 
     def zmp_at(self, times):
         """Desired ZMP (M, 2) [m, odom] of the trajectory in force at each time; NaN if none."""

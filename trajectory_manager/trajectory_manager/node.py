@@ -1,8 +1,10 @@
 """rclpy node ``trajectory_manager``: messages and parameters in, the core manager does the rest.
 
 Subscribes /clock (drives the update), /walking/joint_trajectory + /walking/trajectory_info
-(paired by start time), /walking/desired_zmp, /joint_states (watchdog). Publishes
-/walking/generation_request, /joint_commands (1 kHz references in chunks ahead of sim time),
+(paired by start time), /walking/desired_zmp, /walking/root_trajectory, /joint_states
+(watchdog). Publishes /walking/generation_request, /joint_commands (1 kHz references in chunks
+ahead of sim time), /balancer/reference (the desired ZMP over each chunk for the robot's
+balancer),
 /walking/executed, /walking/phase, /zmp/desired, /diagnostics. See docs/interfaces.md and
 README.md of this package. Run: ``ros2 run trajectory_manager trajectory_manager_node`` or
 ``python -m trajectory_manager.node --ros-args --params-file config/trajectory_manager.yaml``.
@@ -16,7 +18,7 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PointStamped
+from geometry_msgs.msg import PointStamped, PoseStamped
 from h7_description import JOINT_NAMES
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
@@ -25,12 +27,13 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from .acceptance import Reason
 from .errors import InvalidParameter, MalformedTrajectory, TrajectoryManagerError
+from .fall_reaction import is_fall
 from .info import parse_info
 from .manager import TrajectoryManager
 from .params import flat_defaults, from_flat
@@ -109,6 +112,7 @@ class TrajectoryManagerNode(Node):
         self._pending_traj = {}   # key -> (start, trajectory arrays or error, arrival)
         self._pending_info = {}   # key -> (TrajectoryInfo, arrival)
         self._pending_zmp = {}    # key -> (start, times, xy)
+        self._pending_root = {}   # key -> (start, times, poses)
         self._dropped = {}        # key -> sim time: answers reported already, ignore the rest
         self._dropped_inputs = 0
         self._stall_time, self._stall_wall = None, time.monotonic()
@@ -124,6 +128,9 @@ class TrajectoryManagerNode(Node):
         self.pub_executed = self.create_publisher(JointState, "/walking/executed", 10)
         self.pub_phase = self.create_publisher(String, "/walking/phase", reliable)
         self.pub_zmp = self.create_publisher(PointStamped, "/zmp/desired", 10)
+        self.pub_balancer = self.create_publisher(
+            Path, "/balancer/reference",
+            QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
         g = self._guard
         self.create_subscription(ClockMsg, "/clock", g(self._on_clock), clock_qos)
@@ -132,8 +139,10 @@ class TrajectoryManagerNode(Node):
         self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", g(self._on_info),
                                  reliable)
         self.create_subscription(Path, "/walking/desired_zmp", g(self._on_zmp), reliable)
+        self.create_subscription(Path, "/walking/root_trajectory", g(self._on_root), reliable)
         self.create_subscription(JointState, "/joint_states", g(self._on_joint_states),
                                  qos_profile_sensor_data)
+        self.create_subscription(Imu, "/imu", g(self._on_imu), qos_profile_sensor_data)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = self.create_timer(self.pub_params.wall_timer_period, g(self._on_timer),
                                        clock=self._steady)
@@ -191,6 +200,7 @@ class TrajectoryManagerNode(Node):
             self._pending_traj.clear()
             self._pending_info.clear()
             self._pending_zmp.clear()
+            self._pending_root.clear()
             self._dropped.clear()
             self._last_executed = self._last_zmp = -math.inf
         self._sim_now = t
@@ -213,6 +223,16 @@ class TrajectoryManagerNode(Node):
 
     def _on_joint_states(self, msg):
         self.manager.feedback(self._now(), time.monotonic())
+
+    def _on_imu(self, msg):
+        if self.manager.fallen is not None:
+            return
+        o = msg.orientation
+        fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall)
+        if fallen:
+            self.get_logger().error(f"fall detected at {self._now():.3f} s: {reason}: "
+                                    "safe_stop, no more walking commands")
+            self.manager.fall(self._now(), reason)
 
     def _on_info(self, msg):
         now = self._now()
@@ -279,6 +299,21 @@ class TrajectoryManagerNode(Node):
         except (TrajectoryManagerError, ValueError, TypeError) as exc:
             self._warn(f"dropping desired ZMP: {exc}")
 
+    def _on_root(self, msg):
+        try:
+            start = to_sec(msg.header.stamp)
+            times = np.array([to_sec(p.header.stamp) for p in msg.poses], dtype=float)
+            poses = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z,
+                               p.pose.orientation.x, p.pose.orientation.y, p.pose.orientation.z,
+                               p.pose.orientation.w] for p in msg.poses],
+                             dtype=float).reshape(-1, 7)
+            if times.size == 0 or not (np.isfinite(times).all() and np.isfinite(poses).all()):
+                raise MalformedTrajectory("root", times.size, "empty or non-finite")
+            if not self.manager.attach_root(start, times, poses):
+                self._pending_root[_key(start)] = (start, times, poses)
+        except (TrajectoryManagerError, ValueError, TypeError) as exc:
+            self._warn(f"dropping root trajectory: {exc}")
+
     def _pair(self, key):
         if key not in self._pending_traj or key not in self._pending_info:
             return
@@ -304,6 +339,9 @@ class TrajectoryManagerNode(Node):
             zmp = self._pending_zmp.pop(key, None)
             if zmp is not None:
                 self.manager.attach_zmp(*zmp)
+            root = self._pending_root.pop(key, None)
+            if root is not None:
+                self.manager.attach_root(*root)
         else:
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
@@ -335,9 +373,10 @@ class TrajectoryManagerNode(Node):
                 del self._pending_info[key]
                 self.manager.reject(Reason.LATE, info.start_time, arrival, info.trajectory_id,
                                     "no trajectory arrived for this info")
-        for key, (start, _, _) in list(self._pending_zmp.items()):
-            if now > start + grace:
-                del self._pending_zmp[key]
+        for pending in (self._pending_zmp, self._pending_root):
+            for key, (start, _, _) in list(pending.items()):
+                if now > start + grace:
+                    del pending[key]
         for key, when in list(self._dropped.items()):
             if now > when + grace or now < when - TIME_RESET_THRESHOLD:
                 del self._dropped[key]
@@ -364,6 +403,7 @@ class TrajectoryManagerNode(Node):
             t0 = time.perf_counter()
             chunk = self.manager.reference_chunk(window.t_from, window.n_ticks)
             self.pub_commands.publish(self._chunk_msg(chunk))
+            self._publish_balancer_reference(window.t_from, window.n_ticks)
             self.stats.record(time.monotonic(), time.perf_counter() - t0)
         if now - self._last_executed >= self.pub_params.executed_period - 1e-9:
             self._last_executed = now
@@ -391,6 +431,24 @@ class TrajectoryManagerNode(Node):
                 time_from_start=Duration(sec=sec, nanosec=nsec)))
         return JointTrajectory(header=Header(stamp=to_stamp(chunk.times[0])),
                                joint_names=list(JOINT_NAMES), points=points)
+
+    def _publish_balancer_reference(self, t_from, n_ticks):
+        """The desired ZMP in the planned base_link frame over a chunk's span (its samples
+        every balancer_reference_period; none where no ZMP or root poses are known)."""
+        p = self.manager_params.stream
+        n = max(1, int(round(n_ticks * p.tick / p.balancer_reference_period)))
+        times = t_from + p.balancer_reference_period * np.arange(n + 1)
+        z = self.manager.zmp_in_base_at(times)
+        ok = np.isfinite(z).all(axis=1)
+        if not ok.any():
+            return
+        msg = Path(header=Header(stamp=to_stamp(times[0]), frame_id="base_link"))
+        for t, zk in zip(times[ok], z[ok]):
+            ps = PoseStamped(header=Header(stamp=to_stamp(t), frame_id="base_link"))
+            ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = (float(v) for v in zk)
+            ps.pose.orientation.w = 1.0
+            msg.poses.append(ps)
+        self.pub_balancer.publish(msg)
 
     def _publish_executed(self, now):
         ref = self.manager.reference_at(np.array([now]))

@@ -101,6 +101,9 @@ class StreamParams:
         generation budget then holds in simulated time whatever the machine's load, and runs
         are deterministic. Must be false with a real-time simulator (which would freeze the
         last reference).
+    balancer_reference_period [s]: spacing of the desired-ZMP samples sent with every chunk on
+        /balancer/reference (the robot's balancer interpolates between them; 5 ms is the
+        generator's grid).
     """
 
     tick: float = 0.001
@@ -108,10 +111,11 @@ class StreamParams:
     chunk_duration: float = 0.02
     wait_for_generation: bool = True
     generation_wait_timeout: float = 2.0
+    balancer_reference_period: float = 0.005
 
     def validate(self):
         _require_positive(self, "tick", "lookahead", "chunk_duration",
-                          "generation_wait_timeout")
+                          "generation_wait_timeout", "balancer_reference_period")
         if self.chunk_duration < self.tick:
             raise InvalidParameter("chunk_duration", self.chunk_duration,
                                    f">= tick ({self.tick} s)")
@@ -127,6 +131,25 @@ class StreamParams:
 
 
 @dataclass(frozen=True)
+class FallParams:
+    """Fall reaction (fall_reaction.py).
+
+    fall_tilt [rad]: IMU tilt (base z axis against gravity's up) that counts as a fall, 20 deg
+        like the simulator's own fall criterion.
+    fall_reaction: false only reports nothing and keeps walking (monitoring elsewhere).
+    """
+
+    fall_tilt: float = 0.3490658504
+    fall_reaction: bool = True
+
+    def validate(self):
+        _require_positive(self, "fall_tilt")
+        if self.fall_tilt >= 3.1415926536:
+            raise InvalidParameter("fall_tilt", self.fall_tilt, "below pi rad")
+        return self
+
+
+@dataclass(frozen=True)
 class ManagerParams:
     """All parameter groups of the core manager."""
 
@@ -134,6 +157,7 @@ class ManagerParams:
     acceptance: AcceptanceParams = field(default_factory=AcceptanceParams)
     watchdog: WatchdogParams = field(default_factory=WatchdogParams)
     stream: StreamParams = field(default_factory=StreamParams)
+    fall: FallParams = field(default_factory=FallParams)
 
     def validate(self):
         for f in fields(self):
@@ -177,7 +201,7 @@ class PublishParams:
 
 
 _GROUPS = (("schedule", ScheduleParams), ("acceptance", AcceptanceParams),
-           ("watchdog", WatchdogParams), ("stream", StreamParams))
+           ("watchdog", WatchdogParams), ("stream", StreamParams), ("fall", FallParams))
 
 
 def flat_defaults():

@@ -94,3 +94,24 @@ def interp_zmp(trajectory, times):
     grid = trajectory.times
     z = trajectory.zmp_desired
     return np.stack([np.interp(times, grid, z[:, 0]), np.interp(times, grid, z[:, 1])], axis=1)
+
+
+def zmp_in_base(trajectory, times):
+    """Desired ZMP (M, 3) [m] expressed in the trajectory's own base_link frame at ``times``
+    (what the robot's balancer takes: the plan's feet and ZMP relative to its body, free of
+    any drift of odom); NaN without desired ZMP or root poses."""
+    times = np.asarray(times, dtype=float).reshape(-1)
+    if trajectory.zmp_desired is None or trajectory.root_pose is None:
+        return np.full((times.shape[0], 3), np.nan)
+    grid = trajectory.times
+    r = trajectory.root_pose
+    pose = np.stack([np.interp(times, grid, r[:, i]) for i in range(7)], axis=1)
+    x, y, z, w = (pose[:, 3 + i] / np.linalg.norm(pose[:, 3:], axis=1) for i in range(4))
+    rot = np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
+        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
+        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
+        axis=1)
+    world = np.concatenate([interp_zmp(trajectory, times), np.zeros((times.shape[0], 1))],
+                           axis=1)
+    return np.einsum("kji,kj->ki", rot, world - pose[:, :3])

@@ -30,6 +30,8 @@ class StoredTrajectory:
     end_time [s, sim time]: end of the motion (the robot stands still from here).
     connected_to: id of the trajectory this one continues ("" = from standing).
     zmp_desired: optional (N, 2) desired ZMP on the same grid, world frame ``odom`` [m].
+    root_pose: optional (N, 7) base_link pose on the same grid in ``odom``: x, y, z [m],
+        quaternion x, y, z, w.
     """
 
     trajectory_id: str
@@ -41,6 +43,7 @@ class StoredTrajectory:
     end_time: float
     connected_to: str = ""
     zmp_desired: Optional[np.ndarray] = None
+    root_pose: Optional[np.ndarray] = None
 
     @property
     def n_samples(self):
@@ -190,3 +193,27 @@ def resample_zmp(trajectory, times, zmp_xy):
     grid = trajectory.times
     return np.stack([np.interp(grid, times, zmp_xy[:, 0]),
                      np.interp(grid, times, zmp_xy[:, 1])], axis=1)
+
+
+def resample_root(trajectory, times, poses):
+    """base_link poses ``poses`` (M, 7) [m, quaternion xyzw] at absolute ``times`` (M,) [s],
+    linearly resampled onto the trajectory's grid (quaternions renormalised, signs made
+    continuous first): an (N, 7) array (held constant outside)."""
+    times = np.asarray(times, dtype=float).reshape(-1)
+    poses = np.array(poses, dtype=float)
+    if times.shape[0] < 1 or poses.shape != (times.shape[0], 7):
+        raise MalformedTrajectory("root_shape", tuple(poses.shape), "expected (M, 7), M >= 1")
+    if not (np.isfinite(times).all() and np.isfinite(poses).all()):
+        raise MalformedTrajectory("non_finite", "root poses")
+    if (np.diff(times) < 0.0).any():
+        raise MalformedTrajectory("non_monotonic", "root times")
+    quat = poses[:, 3:]
+    flip = np.cumprod(np.where(np.sum(quat[1:] * quat[:-1], axis=1) < 0.0, -1.0, 1.0))
+    quat[1:] *= flip[:, None]
+    grid = trajectory.times
+    out = np.stack([np.interp(grid, times, poses[:, i]) for i in range(7)], axis=1)
+    norm = np.linalg.norm(out[:, 3:], axis=1, keepdims=True)
+    if (norm < 1e-9).any():
+        raise MalformedTrajectory("root_quaternion", "zero norm")
+    out[:, 3:] /= norm
+    return out

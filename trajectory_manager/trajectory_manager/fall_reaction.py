@@ -1,0 +1,29 @@
+"""Fall reaction: a robot whose attitude is beyond recovery is no longer commanded to walk.
+
+The IMU's tilt (angle between the base z axis and gravity's up) above ``fall_tilt`` [rad]
+(params.FallParams) latches a fall in the manager (``TrajectoryManager.fall``): it goes to
+``safe_stop``, stops asking for trajectories and holds the reference it had at that instant
+(a robot on the floor must not run the rest of a walk). Only a restart of the manager (or of
+simulated time) clears it.
+"""
+
+import math
+
+
+def tilt_of(x, y, z, w):
+    """Angle [rad] between the body z axis of the quaternion (x, y, z, w) and world up; NaN
+    for a quaternion that is not one (zero or non-finite)."""
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if not math.isfinite(n) or n < 1e-9:
+        return math.nan
+    x, y = x / n, y / n
+    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+
+
+def is_fall(orientation, params):
+    """(fallen, reason) for an IMU orientation (x, y, z, w) and FallParams."""
+    tilt = tilt_of(*orientation)
+    if not params.fall_reaction or not math.isfinite(tilt) or tilt <= params.fall_tilt:
+        return False, ""
+    return True, (f"IMU tilt {math.degrees(tilt):.1f} deg > "
+                  f"{math.degrees(params.fall_tilt):.1f} deg")
