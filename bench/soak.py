@@ -226,6 +226,11 @@ class System:
                 return False
             if self.mon.t0 is not None and self.mon.script_time >= until:
                 return True
+            if self.mon.safe_stops:
+                # The manager reacted to a fall: the run is over, nothing more is driven.
+                self.log(f"soak: fall reaction at sim {self.mon.safe_stops[0][0]:.2f} s "
+                         f"({self.mon.safe_stops[0][1]}): the run stops here")
+                return False
         self.log(f"soak: wall timeout at script time {self.script_time:.2f} s")
         return False
 
@@ -255,6 +260,8 @@ class System:
             "invalid_ids": invalid,
             "zmp_outside_support_share": None if inside is None else 1.0 - inside,
             "node_crashes": len(self.crashes),
+            "safe_stops_after_fall": len(mon.safe_stops),
+            "safe_stop_reasons": [r for _, r in mon.safe_stops],
             "crashes": self.crashes,
             "nodes_alive": self.group.alive(),
             "phases": mon.phases,
@@ -285,7 +292,7 @@ def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print
 
 SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_rejected",
              "trajectories_executed_invalid", "zmp_outside_support_share", "node_crashes",
-             "real_time_factor")
+             "safe_stops_after_fall", "real_time_factor")
 
 
 def scenario_window(scenario, t0, t1):

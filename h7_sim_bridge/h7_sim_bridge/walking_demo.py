@@ -210,6 +210,7 @@ class Monitor(Node):
         self._segment = None
         self.fell = False
         self.fall_reasons = []
+        self.safe_stops = []           # (sim time, reason) of the manager's fall reactions
         self.zmp_meas = []             # (t, x, y)
         self.zmp_des = []
         self.contacts = {"l": [], "r": []}   # (t, fz, cop_x, cop_y) in the sole frame
@@ -283,6 +284,8 @@ class Monitor(Node):
             if st.name == "h7_sim_bridge: fall" and st.level == 2:
                 self.fell = True
                 self.fall_reasons.append(st.message)
+            elif st.name == "trajectory_manager: fall":
+                self.safe_stops.append((self.now, values.get("reason", st.message)))
             elif st.name == "trajectory_manager: accepted":
                 self.accepted += 1
                 try:
@@ -405,6 +408,11 @@ class Monitor(Node):
             self._segment = index
             self.segment_starts.append((self.now, index))
         cmd = seg.command()
+        if self.safe_stops:
+            # The robot fell and the manager stopped it: a robot on the floor is not driven.
+            seg = Segment(seg.duration, 0.0, 0.0, 0.0, seg.step_cycle, "fallen", seg.torso,
+                          seg.arms, seg.payload_kg)
+            cmd = seg.command()
         if cmd != self.last_cmd:
             if self.last_cmd is None or cmd[:4] != self.last_cmd[:4]:
                 self.command_changes.append(self.now)
