@@ -248,15 +248,22 @@ class OnlineBalancer:
 
     def _joint_correction(self, ref):
         """(36,) leg joint changes [rad] that realise the sole twists of loops 4-6."""
-        omega = np.array([self.posture[0], self.posture[1], 0.0])
-        lam2 = self.gains.ik_damping ** 2
+        wx, wy = self.posture
+        s = ref.sole_pos
+        twist = np.zeros((2, 6))
+        # Base turned by w = (wx, wy, 0) about its origin: each sole moves by -w x s, turns -w.
+        twist[:, 0] = -wy * s[:, 2]
+        twist[:, 1] = wx * s[:, 2]
+        twist[:, 2] = wy * s[:, 0] - wx * s[:, 1]
+        twist[:, 2] += np.array([-0.5, 0.5]) * self.force_difference
+        # Foot damping: each sole turned about its own x and y axes, in base axes.
+        twist[:, 3:] = np.einsum("kij,kj->ki", ref.sole_rot[:, :, :2], self.damping)
+        twist[:, 3] -= wx
+        twist[:, 4] -= wy
+        jac = ref.jacobian
+        jt = np.swapaxes(jac, 1, 2)
+        normal = jt @ jac + self.gains.ik_damping ** 2 * np.eye(6)
+        dq = np.linalg.solve(normal, (jt @ twist[:, :, None]))[:, :, 0]
         out = np.zeros(N_JOINTS)
-        for k in range(2):
-            dp = -np.cross(omega, ref.sole_pos[k])
-            dp[2] += (-0.5 if k == 0 else 0.5) * self.force_difference
-            dw = -omega + ref.sole_rot[k] @ np.array([self.damping[k, 0], self.damping[k, 1],
-                                                      0.0])
-            jac = ref.jacobian[k]
-            out[self.kin.leg_columns[k]] = np.linalg.solve(
-                jac.T @ jac + lam2 * np.eye(6), jac.T @ np.concatenate([dp, dw]))
+        out[self.kin.leg_columns.ravel()] = dq.ravel()
         return out

@@ -108,3 +108,20 @@ def test_wrong_shape_raises_with_the_shape():
     bal = _balancer()
     with pytest.raises(InvalidMeasurement, match=r"\(35,\)"):
         bal.step(REF, Measurement(np.zeros(35), FLAT, np.zeros((2, 3)), np.zeros((2, 3))), DT)
+
+
+def test_the_joint_correction_realises_the_sole_twists():
+    """Torso turned back 0.03 rad and the left sole turned about its y axis: the legs' new
+    forward kinematics show exactly those motions (first order)."""
+    bal = _balancer()
+    bal.posture = np.array([0.0, -0.03])
+    bal.damping = np.array([[0.0, 0.02], [0.0, 0.0]])
+    ref = KIN.evaluate(Q, jacobian=True)
+    new = KIN.evaluate(Q + bal._joint_correction(ref))
+    c, s = math.cos(0.03), math.sin(0.03)
+    turn = np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])   # Ry(+0.03) = Ry(-w)
+    np.testing.assert_allclose(new.sole_pos, ref.sole_pos @ turn.T, atol=3e-4)
+    rel_r = (turn @ ref.sole_rot[1]).T @ new.sole_rot[1]
+    np.testing.assert_allclose(rel_r, np.eye(3), atol=1e-3)
+    rel_l = (turn @ ref.sole_rot[0]).T @ new.sole_rot[0]
+    assert math.atan2(rel_l[0, 2], rel_l[0, 0]) == pytest.approx(0.02, abs=1e-3)
