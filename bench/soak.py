@@ -33,7 +33,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import String
 
 from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
-from h7_sim_bridge.walking_demo import Monitor, Segment, summarize
+from h7_sim_bridge.walking_demo import FEEDBACK, Monitor, Segment, sim_params, summarize
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
 ARM_PRESETS = ("arms_down", "arms_forward", "right_hand_raised", "carrying", "no_such_preset")
@@ -208,9 +208,11 @@ class System:
                 self.crashes.append((name, code, self.mon.now))
                 self.log(f"soak: node {name} exited with {code} at sim {self.mon.now:.2f} s")
 
-    def spin(self, until=None, hook=None, wall_timeout=None, stop_on_crash=True):
+    def spin(self, until=None, hook=None, wall_timeout=None, stop_on_crash=True,
+             stop_on_fall=True):
         """Spin until script time ``until`` [s] (default: the scenario's end); ``hook(self)``
-        is called every loop. Returns False on a wall timeout or a crash."""
+        is called every loop. Returns False on a wall timeout, a crash, or (with
+        ``stop_on_fall``) the manager's fall reaction."""
         duration = sum(s.duration for s in self.scenario)
         until = duration if until is None else until
         deadline = time.monotonic() + (wall_timeout if wall_timeout is not None
@@ -226,7 +228,7 @@ class System:
                 return False
             if self.mon.t0 is not None and self.mon.script_time >= until:
                 return True
-            if self.mon.safe_stops:
+            if self.mon.safe_stops and stop_on_fall:
                 # The manager reacted to a fall: the run is over, nothing more is driven.
                 self.log(f"soak: fall reaction at sim {self.mon.safe_stops[0][0]:.2f} s "
                          f"({self.mon.safe_stops[0][1]}): the run stops here")
@@ -321,16 +323,22 @@ def main(argv=None):
     parser.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
                         help="replay only the segments of [T0, T1] s of the scenario, from "
                              "standing (to reproduce what a long run found)")
+    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="balancer",
+                        help="robot-side feedback (walking_demo.FEEDBACK)")
+    parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
+                        help="simulated robot different from the model (seeded by --seed)")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     scenario = random_scenario(args.minutes, args.seed)
     if args.window:
         scenario = scenario_window(scenario, *args.window)
     log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
-    summary = run(scenario, args.out, record=args.record, log=log)
+    summary = run(scenario, args.out, sim_params(args.feedback, args.model_error, args.seed),
+                  record=args.record, log=log)
     summary["seed"] = args.seed
     out = {k: summary.get(k) for k in SOAK_KEYS}
-    out.update({"seed": args.seed, "fall_reasons": summary.get("fall_reasons", []),
+    out.update({"seed": args.seed, "feedback": args.feedback, "model_error": args.model_error,
+                "fall_reasons": summary.get("fall_reasons", []),
                 "finished": summary["finished"], "interrupted": summary["interrupted"],
                 "out": args.out})
     if args.json:

@@ -588,6 +588,22 @@ def upper_body_summary(mon):
     return out
 
 
+#: Robot-side feedback choices of the demo and the soak: the sim bridge parameters they set.
+FEEDBACK = {
+    "balancer": {},                                                  # the default: on
+    "sole": {"balancer.enabled": False},                             # the sole feedback alone
+    "none": {"balancer.enabled": False, "sole_feedback.gain": 0.0},  # pure playback
+}
+
+
+def sim_params(feedback="balancer", model_error="none", seed=0):
+    """extra_params for run(): the robot-side ``feedback`` (FEEDBACK) and the simulator's
+    model error preset (h7_sim_bridge.model_error.PRESETS) with its seed."""
+    params = dict(FEEDBACK[feedback])
+    params.update({"model_error.preset": model_error, "model_error.seed": int(seed)})
+    return {"h7_sim_bridge": params}
+
+
 def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, domain_id=None,
         extra_params=None, timeout_factor=6.0, log=print, modules=None, video=False):
     """Run the system through ``scenario``; returns the summary dict (also written to
@@ -641,6 +657,7 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         g = h7.leg_geometry()
         summary = summarize(mon, wall, sim, g.sole_length, g.sole_width)
         summary["scenario"] = [s.__dict__ for s in scenario]
+        summary["sim_bridge_params"] = dict((extra_params or {}).get("h7_sim_bridge", {}))
         summary["nodes_alive_at_end"] = group.alive()
     finally:
         mon.destroy_node()
@@ -678,13 +695,21 @@ def main(argv=None):
                         help="which script (see the module docstring)")
     parser.add_argument("--video", action="store_true",
                         help="also write walk.gif (replay of the bag, PyBullet TinyRenderer)")
+    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="balancer",
+                        help="robot-side feedback: the Online Balancer (default), the sole "
+                             "feedback alone, or none (open-loop playback)")
+    parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
+                        help="simulated robot different from the model (model_error.py)")
+    parser.add_argument("--model-error-seed", type=int, default=0)
     args = parser.parse_args(argv)
     scenario, modules = VARIANTS[args.variant]
     if args.short:
         scenario = {"walk": SHORT_SCENARIO, "upper_body": UPPER_BODY_SHORT_SCENARIO}.get(
             args.variant, scenario)
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
-                  modules=modules, video=args.video)
+                  modules=modules, video=args.video,
+                  extra_params=sim_params(args.feedback, args.model_error,
+                                          args.model_error_seed))
     keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
             "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
             "generation_time_ms_max", "real_time_factor", "video")

@@ -31,6 +31,9 @@ recorder:
       - /r_sole/wrench
       - /zmp/measured
       - /odom
+      - /balancer/reference
+      - /balancer/correction
+      - /sim/external_wrench
       - /diagnostics
     # true: record every topic in the graph instead of `topics` (minus `exclude`).
     all_topics: false
