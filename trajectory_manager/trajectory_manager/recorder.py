@@ -65,7 +65,7 @@ PROJECT_TOPICS = (
     "/walking/root_trajectory", "/walking/desired_zmp", "/walking/planned_footprints",
     "/joint_commands", "/walking/executed", "/walking/phase", "/zmp/desired", "/clock",
     "/joint_states", "/imu", "/l_sole/wrench", "/r_sole/wrench", "/zmp/measured", "/odom",
-    "/diagnostics",
+    "/balancer/reference", "/balancer/correction", "/sim/external_wrench", "/diagnostics",
 )
 
 
