@@ -31,6 +31,7 @@ from .leg_ik import LegIK
 from .multibody_zmp import GRAVITY, PointMass, first_derivative, multibody_zmp, spin_momentum
 from .profiles import piecewise_smooth, smoothstep5, transition
 from .rotations import rpy_to_matrix, yaw_to_matrix
+from .stage_timer import StageTimer
 from .tridiagonal import solve_correction
 from .trajectory import ConnectionState, Trajectory
 
@@ -93,6 +94,7 @@ class PatternGenerator:
         Returns a Trajectory starting at connection.time.
         """
         t_wall = _time.perf_counter()
+        clock = StageTimer()
         cfg, dt = self.cfg, self.cfg.dt
         posture = np.asarray(torso_posture, float)
         if posture.shape != (3,) or not np.all(np.isfinite(posture)):
@@ -105,12 +107,14 @@ class PatternGenerator:
         zmp_des, support = desired_zmp(tl, t)
         soles = sole_trajectories(tl, connection.feet, t, cfg)
         sole_rot = {s: yaw_to_matrix(soles[s][:, 3]) for s in soles}
+        clock.lap("timeline")
 
         rpy = self._posture(t, tl, connection, posture)
         root_rot = rpy_to_matrix(rpy)
         q = np.zeros((n, len(h7.JOINT_NAMES)))
         q[:, UPPER_COLUMNS], upper_wave, upper_goal = self._upper_body(
             t, connection, upper_body_target, upper_body_motion)
+        clock.lap("initial_motion")
         root_xy, _ = self._initial_xy(t, connection, zmp_des, root_rot)
         # From rest the centre of mass can only start moving if the ZMP first steps the other
         # way. During the first double support from standing the desired ZMP is therefore not
@@ -122,26 +126,34 @@ class PatternGenerator:
             free = np.where(t < end, 1.0 - smoothstep5(t / end), 0.0)[:, None]
         zmp_plan = zmp_des
         root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
+        clock.lap("initial_torso")
 
         point_masses = tuple(payload)
         cache = self._upper_body_cache(root_rot, q, point_masses)
+        clock.lap("upper_body_kinematics")
+        per_iteration = []
         errors = []
         ik_ok = np.ones(n, bool)
         fixed = cfg.boundary_fixed_samples
         for it in range(cfg.max_iterations + 1):
+            start = clock._last
             root_pos = np.column_stack([root_xy, root_z])
             ik_ok[:] = True
             for s in ("l", "r"):
                 res = self.ik[s].solve(root_pos, root_rot, soles[s][:, :3], sole_rot[s])
                 q[:, LEG_COLUMNS[s]] = res.q
                 ik_ok &= res.ok
-            zmp, k = self._zmp(root_pos, root_rot, q, point_masses, cache)
+            clock.lap("ik")
+            zmp, k = self._zmp(root_pos, root_rot, q, point_masses, cache, clock)
             zmp_des = (1.0 - free) * zmp_plan + free * zmp
             e = zmp_des - zmp
             errors.append(float(np.linalg.norm(e, axis=1).mean()))
             if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations:
+                per_iteration.append(clock.lap("eq1") - start)
                 break
+            clock.lap("eq1")
             root_xy = root_xy + solve_correction(k, e, dt, fixed)
+            clock.lap("solve")
             if it == 0:
                 # The first correction moves the torso by centimetres from the first guess the
                 # height limit was computed for: near the end of long steps that left a leg
@@ -149,6 +161,8 @@ class PatternGenerator:
                 # enough; later corrections are millimetres, and a fixed height lets the last
                 # iterations converge on the same model.
                 root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
+                clock.lap("torso_height")
+            per_iteration.append(clock._last - start)
 
         root_pos = np.column_stack([root_xy, root_z])
         traj = Trajectory(
@@ -166,6 +180,9 @@ class PatternGenerator:
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
             upper_body_wave=upper_wave)
+        clock.lap("output")
+        traj.info["stage_cpu_s"] = dict(clock.seconds)
+        traj.info["iteration_cpu_s"] = per_iteration
         return traj
 
     def com_of(self, state):
@@ -195,7 +212,7 @@ class PatternGenerator:
                                  [p.mass for p in point_masses if p.body in slot]])
         return com, spin, masses
 
-    def _zmp(self, root_pos, root_rot, q, point_masses, cache):
+    def _zmp(self, root_pos, root_rot, q, point_masses, cache, clock=None):
         """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot."""
         up_com, up_spin, up_masses = cache
         pos, rot = forward_kinematics(self.model, root_pos, root_rot, q, self.legs)
@@ -209,6 +226,8 @@ class PatternGenerator:
             masses = np.concatenate([masses, [p.mass for p in point_masses if p.body in slot]])
         spin = up_spin + spin_momentum(rot[:, 1:], self.inertias[self.legs], self.cfg.dt)
         com = np.concatenate([up_com + root_pos[:, None], com], axis=1)
+        if clock is not None:
+            clock.lap("leg_kinematics")
         terms = multibody_zmp(com, np.concatenate([up_masses, masses]), spin, self.cfg.dt)
         return terms.zmp, terms.k
 
