@@ -15,7 +15,7 @@ No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
 
 import time as _time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.ndimage import minimum_filter1d, uniform_filter1d
@@ -28,7 +28,9 @@ from .gait import build_timeline, desired_zmp, sample_times, sole_trajectories
 from .kinematics import (com_positions, forward_kinematics, frame_positions, leg_bodies,
                          load_robot_model)
 from .leg_ik import LegIK
-from .multibody_zmp import GRAVITY, PointMass, first_derivative, multibody_zmp, spin_momentum
+from .link_terms import (LinkTerms, first_derivative_last, rigid_spin, root_angular_velocity,
+                         second_derivative_last)
+from .multibody_zmp import GRAVITY, PointMass, first_derivative
 from .profiles import piecewise_smooth, smoothstep5, transition
 from .rotations import rpy_to_matrix, yaw_to_matrix
 from .stage_timer import StageTimer
@@ -52,6 +54,17 @@ UPPER_BODY_SPEED_SHARE = 0.8
 SMOOTHSTEP5_PEAK = 15.0 / 8.0
 
 
+@dataclass(frozen=True)
+class UpperBody:
+    """The root's and upper body's part of Eq. 1 (PatternGenerator._upper_body_cache)."""
+
+    mass: float
+    s: np.ndarray
+    sdd: np.ndarray
+    t: np.ndarray
+    hdot: np.ndarray
+
+
 class PatternGenerator:
     """Generates dynamically stable walking trajectories of the H7 (ROS-free)."""
 
@@ -69,6 +82,8 @@ class PatternGenerator:
         self.legs = leg_bodies(self.model)
         # The root and every body not in a leg, in topological order (root first).
         self.upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
+        self.leg_terms = LinkTerms(self.model, self.legs)
+        self.upper_terms = LinkTerms(self.model, self.upper[1:])
         # COM of the whole robot relative to base_link in the reset pose (root frame): the
         # offset between the pendulum's mass point and the torso in the first guess.
         q = h7.reset_pose_array()[None]
@@ -129,7 +144,9 @@ class PatternGenerator:
         clock.lap("initial_torso")
 
         point_masses = tuple(payload)
-        cache = self._upper_body_cache(root_rot, q, point_masses)
+        rot_c = np.ascontiguousarray(root_rot.transpose(1, 2, 0))  # (3, 3, N)
+        w_root = root_angular_velocity(rot_c, dt)
+        cache = self._upper_body_cache(rot_c, w_root, q, point_masses)
         clock.lap("upper_body_kinematics")
         per_iteration = []
         errors = []
@@ -144,7 +161,7 @@ class PatternGenerator:
                 q[:, LEG_COLUMNS[s]] = res.q
                 ik_ok &= res.ok
             clock.lap("ik")
-            zmp, k = self._zmp(root_pos, root_rot, q, point_masses, cache, clock)
+            zmp, k = self._zmp(root_pos, rot_c, w_root, q, point_masses, cache, clock)
             zmp_des = (1.0 - free) * zmp_plan + free * zmp
             e = zmp_des - zmp
             errors.append(float(np.linalg.norm(e, axis=1).mean()))
@@ -194,42 +211,77 @@ class PatternGenerator:
         return (self.masses[:, None] * com).sum(0) / self.masses.sum()
 
     # ----------------------------------------------------------------------------------
-    def _upper_body_cache(self, root_rot, q, point_masses):
-        """COMs relative to the root (N, U, 3) and spin momentum (N, 3) of the bodies that
-        are not legs (plus carried point masses on them): during the iterations they only
-        translate with the root, so they are computed once per generation."""
-        n = q.shape[0]
-        upper = self.upper
-        pos, rot = forward_kinematics(self.model, np.zeros((n, 3)), root_rot, q, upper)
-        com = com_positions(self.model, pos, rot, upper)
-        slot = {b: i for i, b in enumerate(upper)}
-        extra = [pos[:, slot[p.body]] + rot[:, slot[p.body]] @ np.asarray(p.offset)
-                 for p in point_masses if p.body in slot]
-        if extra:
-            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
-        spin = spin_momentum(rot, self.inertias[upper], self.cfg.dt)
-        masses = np.concatenate([self.masses[upper],
-                                 [p.mass for p in point_masses if p.body in slot]])
-        return com, spin, masses
+    def _upper_body_cache(self, rot, w_root, q, point_masses):
+        """What Eq. 1 needs of the root and every body that is not a leg (plus the point
+        masses carried on them): during the iterations they only translate with the root,
+        so their part of Eq. 1 reduces to sums computed once per generation.
 
-    def _zmp(self, root_pos, root_rot, q, point_masses, cache, clock=None):
-        """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot."""
-        up_com, up_spin, up_masses = cache
-        pos, rot = forward_kinematics(self.model, root_pos, root_rot, q, self.legs)
-        com = com_positions(self.model, pos, rot, self.legs)[:, 1:]
-        masses = self.masses[self.legs]
-        slot = {b: i for i, b in enumerate(self.legs)}
-        extra = [pos[:, 1 + slot[p.body]] + rot[:, 1 + slot[p.body]] @ np.asarray(p.offset)
-                 for p in point_masses if p.body in slot]
+        With r_i = p + c_i (p the root position, c_i the offset of body i's COM from it):
+          sum m_i (z_i'' + g) x_i - m_i z_i x_i''
+            = M ((p_z'' + g) p_x - p_z p_x'') + (p_z'' + g) S_x + p_x S_z'' - p_z S_x''
+              - p_x'' S_z + T_x,
+        S = sum m_i c_i, T_x = sum m_i (c_iz'' c_ix - c_iz c_ix'') (likewise for y); the
+        finite differences are linear, so this is exact on the sample grid.
+        Returns UpperBody(mass, S (3, N), S'' (3, N), T (2, N), Hdot (3, N)).
+        """
+        dt = self.cfg.dt
+        n = q.shape[0]
+        qt = np.ascontiguousarray(q.T)
+        pos, prot, com, spin = self.upper_terms.evaluate(
+            np.zeros((3, n)), rot, w_root, qt, first_derivative_last(qt, dt))
+        spin = spin + rigid_spin(rot, self.inertias[0], w_root)
+        root_com = np.einsum("imn,m->in", rot, self.model.bodies[0].com)
+        coms = [root_com[None], com]
+        masses = [self.masses[:1], self.upper_terms.masses]
+        for p in point_masses:
+            if p.body in self.upper_terms.slot:
+                r = self.upper_terms.slot[p.body]
+                off = np.asarray(p.offset, float)
+                coms.append((pos[r] + np.einsum("imn,m->in", prot[r], off))[None])
+                masses.append([p.mass])
+        com = np.concatenate(coms)
+        m = np.concatenate(masses)[:, None, None]
+        acc = second_derivative_last(com, dt)
+        s = (m * com).sum(0)
+        t = np.stack([(m[:, 0] * (acc[:, 2] * com[:, j] - com[:, 2] * acc[:, j])).sum(0)
+                      for j in (0, 1)])
+        return UpperBody(float(m.sum()), s, second_derivative_last(s, dt), t,
+                         first_derivative_last(spin, dt))
+
+    def _zmp(self, root_pos, rot, w_root, q, point_masses, upper, clock=None):
+        """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot: the legs'
+        links (and point masses carried on them) one by one, the rest through ``upper``."""
+        dt = self.cfg.dt
+        p = np.ascontiguousarray(root_pos.T)
+        qt = np.ascontiguousarray(q.T)
+        pos, prot, com, spin = self.leg_terms.evaluate(p, rot, w_root, qt,
+                                                       first_derivative_last(qt, dt))
+        m = self.leg_terms.masses
+        extra = [(pos[r] + np.einsum("imn,m->in", prot[r], np.asarray(pm.offset, float)), pm.mass)
+                 for pm in point_masses
+                 for r in [self.leg_terms.slot.get(pm.body)] if r is not None and r > 0]
         if extra:
-            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
-            masses = np.concatenate([masses, [p.mass for p in point_masses if p.body in slot]])
-        spin = up_spin + spin_momentum(rot[:, 1:], self.inertias[self.legs], self.cfg.dt)
-        com = np.concatenate([up_com + root_pos[:, None], com], axis=1)
+            com = np.concatenate([com, np.stack([c for c, _ in extra])])
+            m = np.concatenate([m, [mass for _, mass in extra]])
         if clock is not None:
             clock.lap("leg_kinematics")
-        terms = multibody_zmp(com, np.concatenate([up_masses, masses]), spin, self.cfg.dt)
-        return terms.zmp, terms.k
+        acc = second_derivative_last(com, dt)
+        hdot = upper.hdot + first_derivative_last(spin, dt)
+        pdd = second_derivative_last(p, dt)
+        mc = m[:, None]
+        fz = mc * (acc[:, 2] + GRAVITY)                       # (B, N)
+        mz = mc * com[:, 2]
+        gz = pdd[2] + GRAVITY
+        s, sdd = upper.s, upper.sdd
+        den = fz.sum(0) + upper.mass * gz + sdd[2]
+        num = []
+        for j in (0, 1):
+            num.append((fz * com[:, j]).sum(0) - (mz * acc[:, j]).sum(0)
+                       + upper.mass * (gz * p[j] - p[2] * pdd[j]) + gz * s[j] + p[j] * sdd[2]
+                       - p[2] * sdd[j] - pdd[j] * s[2] + upper.t[j])
+        zmp = np.stack([(num[0] - hdot[1]) / den, (num[1] + hdot[0]) / den], axis=1)
+        k = (mz.sum(0) + upper.mass * p[2] + s[2]) / den
+        return zmp, k
 
     def _posture(self, t, tl, conn, posture):
         """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw
