@@ -152,12 +152,14 @@ class PatternGenerator:
         errors = []
         ik_ok = np.ones(n, bool)
         fixed = cfg.boundary_fixed_samples
+        prepared = {s: self.ik[s].prepare(root_rot, soles[s][:, :3], sole_rot[s])
+                    for s in ("l", "r")}
         for it in range(cfg.max_iterations + 1):
             start = clock._last
             root_pos = np.column_stack([root_xy, root_z])
             ik_ok[:] = True
             for s in ("l", "r"):
-                res = self.ik[s].solve(root_pos, root_rot, soles[s][:, :3], sole_rot[s])
+                res = self.ik[s].solve_prepared(prepared[s], root_pos)
                 q[:, LEG_COLUMNS[s]] = res.q
                 ik_ok &= res.ok
             clock.lap("ik")
@@ -226,6 +228,8 @@ class PatternGenerator:
         """
         dt = self.cfg.dt
         n = q.shape[0]
+        if np.all(q[:, UPPER_COLUMNS] == q[:1, UPPER_COLUMNS]):
+            return self._rigid_upper_body(rot, w_root, q[0], point_masses)
         qt = np.ascontiguousarray(q.T)
         pos, prot, com, spin = self.upper_terms.evaluate(
             np.zeros((3, n)), rot, w_root, qt, first_derivative_last(qt, dt))
@@ -247,6 +251,40 @@ class PatternGenerator:
                       for j in (0, 1)])
         return UpperBody(float(m.sum()), s, second_derivative_last(s, dt), t,
                          first_derivative_last(spin, dt))
+
+    def _rigid_upper_body(self, rot, w_root, q0, point_masses):
+        """_upper_body_cache when no upper-body joint moves (fixed arm posture): the upper
+        body is then one rigid body turning with the root, c_i = R c_i0, and its sums are
+        3 x 3 products per sample: S = R sum m_i c_i0, T from J = sum m_i c_i0 c_i0^T
+        (sum m_i c_iz'' c_ix = (R'' J R^T)_zx), the spin R I_c R^T w with
+        I_c = sum R_i0 I_i R_i0^T (the points' own motion is in S and T). The same numbers
+        as the general path, up to rounding."""
+        dt = self.cfg.dt
+        one = np.zeros((3, 1))
+        qt = q0[:, None]
+        pos, prot, com, _ = self.upper_terms.evaluate(one, np.eye(3)[:, :, None], one, qt,
+                                                     np.zeros_like(qt))
+        coms = [self.model.bodies[0].com[None], com[:, :, 0]]
+        masses = [self.masses[:1], self.upper_terms.masses]
+        inertia = self.inertias[0].copy()
+        for b in self.upper_terms.order:
+            r = prot[self.upper_terms.slot[b], :, :, 0]
+            inertia += r @ self.inertias[b] @ r.T
+        for p in point_masses:
+            if p.body in self.upper_terms.slot:
+                r = self.upper_terms.slot[p.body]
+                coms.append((pos[r, :, 0] + prot[r, :, :, 0] @ np.asarray(p.offset, float))[None])
+                masses.append([p.mass])
+        c0 = np.concatenate(coms)                                  # (B, 3) root frame
+        m = np.concatenate(masses)
+        s0 = (m[:, None] * c0).sum(0)
+        j = (m[:, None, None] * c0[:, :, None] * c0[:, None, :]).sum(0)
+        s = np.einsum("imn,m->in", rot, s0)
+        rdd = second_derivative_last(rot, dt)
+        a = np.einsum("abn,bd,cdn->acn", rdd, j, rot, optimize=True)   # R'' J R^T
+        t = np.stack([a[2, 0] - a[0, 2], a[2, 1] - a[1, 2]])
+        hdot = first_derivative_last(rigid_spin(rot, inertia, w_root), dt)
+        return UpperBody(float(m.sum()), s, np.einsum("imn,m->in", rdd, s0), t, hdot)
 
     def _zmp(self, root_pos, rot, w_root, q, point_masses, upper, clock=None):
         """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot: the legs'

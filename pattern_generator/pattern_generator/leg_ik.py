@@ -30,6 +30,17 @@ class LegIKResult:
     ok: np.ndarray
 
 
+@dataclass(frozen=True)
+class _Prepared:
+    """LegIK.prepare's result: ankle (N, 3) and hip offset (N, 3) in odom [m], the sole
+    rotations (N, 3, 3) and root_rot^T sole_rot (N, 3, 3)."""
+
+    ankle: np.ndarray
+    hip: np.ndarray
+    sole_rot: np.ndarray
+    m: np.ndarray
+
+
 class LegIK:
     """Closed-form IK of one leg; the dimensions come from h7_description.leg_geometry()."""
 
@@ -55,8 +66,23 @@ class LegIK:
         root_pos (N, 3), root_rot (N, 3, 3): base_link pose in odom; sole_pos (N, 3),
         sole_rot (N, 3, 3): pose of this leg's sole frame in odom. Returns LegIKResult.
         """
+        return self.solve_prepared(self.prepare(root_rot, sole_pos, sole_rot), root_pos)
+
+    def prepare(self, root_rot, sole_pos, sole_rot):
+        """The part of the solution that does not depend on the root position (the
+        generator's iterations move only the root horizontally): pass it to
+        ``solve_prepared`` with each new root_pos (N, 3)."""
         ankle = sole_pos - np.einsum("nij,j->ni", sole_rot, self.ankle_to_sole)
-        hip = root_pos + np.einsum("nij,j->ni", root_rot, self.hip)
+        hip = np.einsum("nij,j->ni", root_rot, self.hip)
+        m = np.einsum("nji,njk->nik", root_rot, sole_rot)
+        return _Prepared(ankle=ankle, hip=hip, sole_rot=sole_rot, m=m)
+
+    def solve_prepared(self, prep, root_pos):
+        """LegIKResult for the root positions (N, 3) [m] of a ``prepare``d sole and root
+        rotation."""
+        sole_rot, m = prep.sole_rot, prep.m
+        hip = root_pos + prep.hip
+        ankle = prep.ankle
         # Hip seen from the ankle, in the foot frame.
         r = np.einsum("nji,nj->ni", sole_rot, hip - ankle)
         c = np.linalg.norm(r, axis=1)
@@ -72,7 +98,6 @@ class LegIK:
         q5 = np.arctan2(wx, wz) - np.arctan2(-r[:, 0], -np.hypot(r[:, 1], r[:, 2]))
         q5 = (q5 + np.pi) % (2 * np.pi) - np.pi
         # Remaining rotation Rz(q1) Rx(q2) Ry(q3 + q4 + q5) = root_rot^T sole_rot Rx(-q6).
-        m = np.einsum("nji,njk->nik", root_rot, sole_rot)
         c6, s6 = np.cos(q6), np.sin(q6)
         # Column mixing for m @ Rx(-q6): columns 1 and 2 rotate.
         m1 = c6[:, None] * m[:, :, 1] - s6[:, None] * m[:, :, 2]

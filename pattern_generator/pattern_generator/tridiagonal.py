@@ -18,7 +18,6 @@ system. ``solve_correction`` solves it for the ZMP error e (desired minus curren
 """
 
 import numpy as np
-from scipy import sparse
 from scipy.linalg import solve_banded, solveh_banded
 
 
@@ -63,25 +62,31 @@ def solve_correction(k, e, dt, fixed=2):
     # Unknowns u = x_2 .. x_{n-2}; x_0 = x_1 = 0 (connection: same position and velocity);
     # x_{n-1} = x_{n-2} and at rest after the end (the stop: zero velocity, free position,
     # so that the robot ends where its centre of mass stands above the final desired ZMP).
-    # Rows: the ZMP equations of samples 1 .. n-1.
+    # Rows: the ZMP equations of samples 1 .. n-1, three entries each (x_{i-1}, x_i,
+    # x_{i+1}); the normal equations A^T A u = A^T e are assembled from those entries with
+    # bincount (pentadiagonal: entries of one row are at most 2 columns apart).
     m = n - 3
     rows = np.arange(1, n)
     col = np.clip(np.arange(n + 1) - 2, -1, m - 1)  # x index -> u column (-1: fixed zero)
-    data, ri, ci = [], [], []
-    for coef, shift in ((a, -1), (b, 0), (c, 1)):
-        cols = col[rows + shift]
-        keep = cols >= 0
-        data.append(coef[rows][keep])
-        ri.append(rows[keep] - 1)
-        ci.append(cols[keep])
-    A = sparse.csr_matrix((np.concatenate(data), (np.concatenate(ri), np.concatenate(ci))),
-                          shape=(n - 1, m))
-    ata = (A.T @ A).tocsr()
+    cols = np.stack([col[rows - 1], col[rows], col[rows + 1]], axis=1)      # (n-1, 3)
+    vals = np.stack([a[rows], b[rows], c[rows]], axis=1)
+    vals = np.where(cols >= 0, vals, 0.0)
+    cols = np.maximum(cols, 0)
     ab = np.zeros((3, m))
-    ab[2] = ata.diagonal(0)
-    ab[1, 1:] = ata.diagonal(1)
-    ab[0, 2:] = ata.diagonal(2)
-    u = solveh_banded(ab, A.T @ e[1:])
+    for s in range(3):
+        for t in range(3):
+            d = cols[:, t] - cols[:, s]
+            keep = d >= 0
+            prod = vals[keep, s] * vals[keep, t]
+            start = cols[keep, s]
+            for off in (0, 1, 2):
+                sel = d[keep] == off
+                if sel.any():
+                    # (A^T A)[j, j + off] lives at ab[2 - off, j + off] (upper form).
+                    ab[2 - off] += np.bincount(start[sel] + off, prod[sel], minlength=m)
+    rhs = np.stack([np.bincount(cols.ravel(), (vals * e[rows, j][:, None]).ravel(),
+                                minlength=m) for j in range(e.shape[1])], axis=1)
+    u = solveh_banded(ab, rhs)
     x[2:-1] = u
     x[-1] = u[-1]
     return x
