@@ -7,12 +7,17 @@ The main case: a forward walk of 0.2 m steps, one step per ``--step-cycle`` s (d
 20 % of the cycle), 3 steps (the commanded one, one more, the stopping step of 1.2 s) on the
 ``--dt`` grid, generated to connect at the mid double support of a previous trajectory, which
 is what every online update does. The first trajectory from standing is reported too.
-Generation time is wall time in this process, median of ``--repeat`` runs after one warm-up;
-its CPU time is reported too (robust to other jobs on the machine).
+``time_ratio``: generation plus validation (``validation.validate``, what the node runs
+before it publishes) over the motion time, wall time in this process, median of ``--repeat``
+runs after one warm-up; ``cpu_time_ratio`` the same in CPU time (robust to other jobs on the
+machine). ``zmp_error_held_*``: the ZMP error over 0.5 s of the last pose held after the stop
+(``PatternGenerator.held_pose_zmp_error``), which the trajectory's own one-sided differences
+at its end do not show.
 """
 
 import argparse
 import json
+import os
 import statistics
 import sys
 import time
@@ -25,6 +30,7 @@ from .connection import connection_state
 from .footprints import Footprint, Step
 from .gait import stopping_step
 from .generator import PatternGenerator, generate_from_standing, standing_state
+from .validation import validate
 
 DS_SHARE = 0.2
 
@@ -67,9 +73,12 @@ def jumps(old, new):
     return float(dq), float(dv)
 
 
-def _stats(traj):
+def _stats(traj, gen):
     e = traj.zmp_error
+    held = gen.held_pose_zmp_error(traj)
     return {
+        "zmp_error_held_mean_mm": float(held.mean() * 1e3),
+        "zmp_error_held_max_mm": float(held.max() * 1e3),
         "motion_time_s": traj.duration,
         "iterations": traj.iterations,
         "zmp_error_mean_mm": float(e.mean() * 1e3),
@@ -85,27 +94,39 @@ def run(cycle=1.0, dt=0.005, repeat=7, max_iterations=None, n_walk=2):
         cfg = replace(cfg, max_iterations=max_iterations)
     gen = PatternGenerator(cfg)
     first, conn, steps = connected_case(gen, cycle, n_walk=n_walk)
-    times, cpu = [], []
-    gen.generate(conn, steps)  # warm-up (first-call allocations)
+    times, cpu, vtimes, vcpu = [], [], [], []
+    validate(gen.generate(conn, steps))  # warm-up (first-call allocations, lazy set-up)
     for _ in range(repeat):
         c0 = time.process_time()
         traj = gen.generate(conn, steps)
-        cpu.append(time.process_time() - c0)
+        c1 = time.process_time()
+        w0 = time.perf_counter()
+        result = validate(traj)
+        vtimes.append(time.perf_counter() - w0)
+        vcpu.append(time.process_time() - c1)
+        cpu.append(c1 - c0)
         times.append(traj.generation_time_s)
-    out = _stats(traj)
+    out = _stats(traj, gen)
     gt = statistics.median(times)
+    total = statistics.median(g + v for g, v in zip(times, vtimes))
+    total_cpu = statistics.median(g + v for g, v in zip(cpu, vcpu))
     dq, dv = jumps(first, traj)
     near = traj.zmp_error[: max(1, int(round(0.3 / dt)))]
     out.update({
         "step_cycle_s": cycle, "dt_s": dt, "samples": int(traj.t.size),
-        "generation_time_s": gt, "time_ratio": gt / traj.duration,
+        "generation_time_s": gt, "validation_time_s": statistics.median(vtimes),
+        "valid": bool(result.ok),
+        # Generation plus validation: what an update costs before it can be published.
+        "time_ratio": total / traj.duration,
         # CPU time of this process: the cost itself, unlike wall time not inflated when other
         # jobs share the cores.
         "generation_cpu_time_s": statistics.median(cpu),
-        "cpu_time_ratio": statistics.median(cpu) / traj.duration,
+        "validation_cpu_time_s": statistics.median(vcpu),
+        "cpu_time_ratio": total_cpu / traj.duration,
         "connection_position_jump": dq, "connection_velocity_jump": dv,
         "zmp_error_near_connection_max_mm": float(near.max() * 1e3),
-        "from_standing": _stats(first),
+        "from_standing": _stats(first, gen),
+        "load_average": os.getloadavg(), "cpu_count": os.cpu_count(),
     })
     return out
 

@@ -50,6 +50,9 @@ UPPER_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS])
 #: the shoulder, would need 4.9 rad/s in 1 s against 3 rad/s), and the blend from the
 #: connection state adds a little on top.
 UPPER_BODY_SPEED_SHARE = 0.8
+#: The pose at the end of a trajectory is held (by the trajectory manager) after the stop;
+#: the ZMP error is evaluated over this long a held pose too [s] (held_pose_zmp_error).
+HELD_POSE_DURATION = 0.5
 #: Peak speed of smoothstep5 over its mean (d/ds of 10 s^3 - 15 s^4 + 6 s^5 at s = 1/2).
 SMOOTHSTEP5_PEAK = 15.0 / 8.0
 
@@ -203,6 +206,28 @@ class PatternGenerator:
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration
         return traj
+
+    def held_pose_zmp(self, traj, duration=HELD_POSE_DURATION):
+        """Multibody ZMP (N + H, 2) [m] of ``traj`` followed by its last pose held for
+        ``duration`` [s] (H samples), as the trajectory manager holds it after the stop:
+        Eq. 1's central differences then run across the end instead of one-sided ones, so a
+        torso still accelerating at the end shows (its ZMP jumps to the COM projection)."""
+        h = int(round(duration / traj.dt))
+
+        def held(x):
+            return np.concatenate([x, np.repeat(x[-1:], h, axis=0)])
+
+        root_pos, root_rot, q = held(traj.root_pos), held(traj.root_rot), held(traj.q)
+        rot_c = np.ascontiguousarray(root_rot.transpose(1, 2, 0))
+        w_root = root_angular_velocity(rot_c, traj.dt)
+        cache = self._upper_body_cache(rot_c, w_root, q, tuple(traj.payload))
+        return self._zmp(root_pos, rot_c, w_root, q, tuple(traj.payload), cache)[0]
+
+    def held_pose_zmp_error(self, traj, duration=HELD_POSE_DURATION):
+        """|final desired ZMP - multibody ZMP| (H,) [m] over the held pose after ``traj``'s
+        stop (held_pose_zmp)."""
+        zmp = self.held_pose_zmp(traj, duration)[traj.t.size:]
+        return np.linalg.norm(zmp - traj.zmp_desired[-1], axis=1)
 
     def com_of(self, state):
         """Whole-body centre of mass (3,) [m] in odom of a ConnectionState's configuration."""
