@@ -17,7 +17,9 @@ The paper's configuration: the longest trajectory of the paper (2.0 s cycle: the
 step, one more and the 1.2 s stop = 5.2 s), connected at mid double support, 50 ms grid,
 6 iterations always run (zmp_tolerance = 0); the paper reports 215 ms and "2.4 % of the
 motion time" with 6 iterations on a dual Pentium III 1.1 GHz. Also the same case on the
-default 5 ms grid with the default tolerance. Prints one JSON object as its last line.
+default 5 ms grid with the default tolerance. Side by side: the generator and the point-mass pipeline (preview-control COM plan plus the
+same leg IK, as bench/accuracy.py builds it) on the same connected 3-step forward walk, CPU
+time of each in the same run and their ratio. Prints one JSON object as its last line.
 """
 
 import argparse
@@ -138,6 +140,60 @@ def paper_case(repeat, validate):
     return out
 
 
+def side_by_side(repeat, validate, scenario="forward"):
+    """The generator and the point-mass pipeline in one run, on the same connected 3-step
+    case (bench/accuracy.py's ``scenario``): the generator's generate() (and validate()),
+    against preview control of the cart-table model from its state at the connection plus
+    the stance COM offsets and the same leg IK (accuracy.baseline_torso; its gains, computed
+    once per COM height, are left out). CPU time of this process, median of the runs; the
+    ZMP errors of both on the multibody model (accuracy.Evaluator)."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import accuracy
+    from pattern_generator.gait import desired_zmp
+    from preview_control import preview_gains, run_preview_control
+
+    gen = PatternGenerator()
+    ev = accuracy.Evaluator(gen)
+    st, first, conn, steps, gkw = accuracy.build_case(gen, scenario)
+    payload = gkw["payload"]
+    traj = gen.generate(conn, steps, **gkw)
+    k = first.index_at(conn.time)
+    plan_first, _ = desired_zmp(first.timeline, first.t - first.t[0])
+    ref = np.concatenate([plan_first[:k], traj.zmp_desired])
+    stance = {s: np.array([st.feet[s].x, st.feet[s].y]) - st.root_pos[:2] for s in ("l", "r")}
+    offset = ev.stance_com_offset(traj, stance, payload)
+    gains = preview_gains(gen.cfg.dt, float(offset[:, 2].mean() + traj.root_pos[:, 2].mean()))
+    com0 = ev.com(first.root_pos[:1], first.root_rot[:1], first.q[:1], payload)[0]
+    full = run_preview_control(gains, ref, np.vstack([com0[0, :2], np.zeros((2, 2))]))
+    s_k = (full.zmp[:k] - ref[:k]).sum(0)
+    gen_cpu, val_cpu, base_cpu = [], [], []
+    for _ in range(max(repeat, 7)):
+        c0 = time.process_time()
+        traj = gen.generate(conn, steps, **gkw)
+        c1 = time.process_time()
+        if validate is not None:
+            validate(traj)
+        c2 = time.process_time()
+        root_xy, _ = accuracy.baseline_torso(ev, gains, traj.zmp_desired, full.states[k], s_k,
+                                             traj, stance, payload)
+        c3 = time.process_time()
+        gen_cpu.append(c1 - c0)
+        val_cpu.append(c2 - c1)
+        base_cpu.append(c3 - c2)
+    med = statistics.median
+    zmp_b, _ = ev.zmp(root_xy, traj, payload)
+    out = {"scenario": scenario, "motion_time_s": traj.duration, "samples": int(traj.t.size),
+           "generator_cpu_s": med(gen_cpu), "validation_cpu_s": med(val_cpu),
+           "point_mass_pipeline_cpu_s": med(base_cpu),
+           "ratio_generator_over_point_mass": med(gen_cpu) / med(base_cpu),
+           "ratio_generator_plus_validation_over_point_mass":
+               (med(gen_cpu) + med(val_cpu)) / med(base_cpu),
+           "generator_zmp_error_mean_mm": float(traj.zmp_error.mean() * 1e3),
+           "point_mass_zmp_error_mean_mm": float(
+               np.linalg.norm(traj.zmp_desired - zmp_b, axis=1).mean() * 1e3)}
+    return out
+
+
 def _fit_dict(x, y):
     a, b, r2, slope, upper = fit(x, y)
     return {"a_s_per_sample": a, "b_s": b, "r2": r2, "loglog_slope": slope,
@@ -207,7 +263,8 @@ def run(grids=(0.002, 0.005, 0.01, 0.05), steps=tuple(range(1, 21)), repeat=3, p
     out = {"repeat": repeat, "rows": rows, "fits": fits,
            "fit_all_grids": fit_all,
            "validation": "measured" if validate is not None else f"skipped: {why}",
-           "paper_comparison": paper_case(repeat, validate), "cpu_count": os.cpu_count(),
+           "paper_comparison": paper_case(repeat, validate),
+           "side_by_side": side_by_side(repeat, validate), "cpu_count": os.cpu_count(),
            "load_average_start": load_start,
            "load_average_end": os.getloadavg()}
     out["wall_time_s"] = time.perf_counter() - t0
@@ -239,6 +296,13 @@ def main(argv=None):
                   f"{r['generation_cpu_time_s'] * 1e3:.1f} ms cpu for {r['motion_time_s']:.1f} s "
                   f"({100 * r['cpu_time_ratio']:.2f} %), {r['iterations']} iterations, mean ZMP "
                   f"error {r['zmp_error_mean_mm_per_iteration'][-1]:.3f} mm")
+    sb = out["side_by_side"]
+    print(f"side by side ({sb['scenario']}, {sb['motion_time_s']:.1f} s, cpu): generator "
+          f"{sb['generator_cpu_s'] * 1e3:.1f} ms (+ validation {sb['validation_cpu_s'] * 1e3:.1f}"
+          f" ms), point-mass pipeline {sb['point_mass_pipeline_cpu_s'] * 1e3:.1f} ms: ratio "
+          f"{sb['ratio_generator_over_point_mass']:.2f} ({sb['ratio_generator_plus_validation_over_point_mass']:.2f}"
+          f" with validation); ZMP error {sb['generator_zmp_error_mean_mm']:.3f} vs "
+          f"{sb['point_mass_zmp_error_mean_mm']:.2f} mm")
     print(f"validation: {out['validation']}")
     print(json.dumps(out))
     return 0
