@@ -22,6 +22,8 @@ more, the stopping step: the paper's 3 steps). The connected trajectory is the o
 Both are then evaluated by the same code (``evaluate_zmp``): legs by the same analytic IK,
 forward kinematics of every link plus the carried point masses, multibody ZMP (paper Eq. 1)
 with the same finite differences. Error = |desired ZMP - multibody ZMP| per sample [m].
+The converged trajectory is also checked independently (``RneaCheck``): Pinocchio's RNEA on
+its samples (interior samples), and the held pose after its stop (the COM projection).
 Prints one JSON object as its last line.
 """
 
@@ -135,6 +137,71 @@ class Evaluator:
         return total - root_pos
 
 
+class RneaCheck:
+    """The multibody ZMP recomputed independently of the generator's code: Pinocchio's
+    recursive Newton-Euler (``pin.rnea``) on the H7 URDF with a free-flyer root, from the
+    trajectory's samples (joint and root velocities and accelerations by central finite
+    differences on its grid; the root's angular ones from ``pin.log3`` of consecutive
+    rotations). The ZMP is where the ground reaction's moment has no horizontal part:
+    x = -n_y / f_z, y = n_x / f_z of the root wrench in odom. The end samples (one-sided
+    differences) are left out; the held pose after the stop is static, its ZMP the COM
+    projection (``pin.centerOfMass``)."""
+
+    def __init__(self, model):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.base = h7.load_pinocchio()
+        self.base.gravity.linear = np.array([0.0, 0.0, -9.80665])
+        self.ids = [self.base.getJointId(n) for n in h7.JOINT_NAMES]
+        self.qi = [self.base.joints[j].idx_q for j in self.ids]
+        self.vi = [self.base.joints[j].idx_v for j in self.ids]
+        self.model = model
+
+    def _with_payload(self, payload):
+        pm = self.base.copy()
+        for p in payload:
+            jid = pm.getJointId(self.model.bodies[p.body].joint) if p.body else 1
+            pm.inertias[jid] = pm.inertias[jid] + self.pin.Inertia(
+                p.mass, np.asarray(p.offset, float), np.zeros((3, 3)))
+        return pm
+
+    def zmp_error(self, traj, payload=()):
+        """(interior error (N-2,), held-pose error (1,)) [m] against traj.zmp_desired."""
+        pin = self.pin
+        pm = self._with_payload(payload)
+        data = pm.createData()
+        dt = traj.dt
+        rot, pos, qj = traj.root_rot, traj.root_pos, traj.q
+        errs = []
+        for k in range(1, traj.t.size - 1):
+            q = pin.neutral(pm)
+            v = np.zeros(pm.nv)
+            a = np.zeros(pm.nv)
+            q[:3] = pos[k]
+            q[3:7] = pin.Quaternion(rot[k]).coeffs()
+            w0 = pin.log3(rot[k - 1].T @ rot[k]) / dt
+            w1 = pin.log3(rot[k].T @ rot[k + 1]) / dt
+            w = 0.5 * (w0 + w1)
+            v_lin = rot[k].T @ (pos[k + 1] - pos[k - 1]) / (2 * dt)
+            acc = rot[k].T @ (pos[k + 1] - 2 * pos[k] + pos[k - 1]) / (dt * dt)
+            v[:3], v[3:6] = v_lin, w
+            a[:3], a[3:6] = acc - np.cross(w, v_lin), (w1 - w0) / dt
+            q[self.qi] = qj[k]
+            v[self.vi] = (qj[k + 1] - qj[k - 1]) / (2 * dt)
+            a[self.vi] = (qj[k + 1] - 2 * qj[k] + qj[k - 1]) / (dt * dt)
+            f = pin.SE3(rot[k], pos[k]).act(pin.Force(pin.rnea(pm, data, q, v, a)[:6]))
+            zmp = np.array([-f.angular[1], f.angular[0]]) / f.linear[2]
+            errs.append(np.linalg.norm(zmp - traj.zmp_desired[k]))
+        q = pin.neutral(pm)
+        q[:3] = pos[-1]
+        q[3:7] = pin.Quaternion(rot[-1]).coeffs()
+        q[self.qi] = qj[-1]
+        com = pin.centerOfMass(pm, data, q)
+        held = np.array([np.linalg.norm(com[:2] - traj.zmp_desired[-1])])
+        return np.array(errs), held
+
+
 def build_case(gen, name):
     """(first trajectory, connection, steps of the connected one, generate() kwargs)."""
     sc = SCENARIOS[name]
@@ -180,12 +247,15 @@ def run_scenario(gen, ev, name, repeat=5, variants=None):
         ours[label] = (tr, statistics.median(times))
     second = ours["converged"][0]
     plan = second.zmp_desired
-    # The connected trajectory's desired ZMP is the plan itself (no free start); the first
-    # trajectory's plan is rebuilt from its timeline (its stored one blends the start).
+    # The connected trajectory's desired ZMP is the plan (no free start; its stop's final
+    # ZMP moved to where the robot can come to rest, PatternGenerator); the first
+    # trajectory's plan up to the connection is rebuilt from its timeline (its stored one
+    # blends the start).
     k = first.index_at(conn.time)
     plan_first, _ = desired_zmp(first.timeline, first.t - first.t[0])
     plan_second, _ = desired_zmp(second.timeline, second.t - second.t[0])
-    assert np.allclose(plan_second, plan, atol=1e-12)
+    before_stop = int(round(second.timeline.phases[-1].ramp_start / gen.cfg.dt))
+    assert np.allclose(plan_second[:before_stop], plan[:before_stop], atol=1e-12)
     ref = np.concatenate([plan_first[:k], plan])
 
     stance = {s: np.array([st.feet[s].x, st.feet[s].y]) - st.root_pos[:2] for s in ("l", "r")}
@@ -223,6 +293,11 @@ def run_scenario(gen, ev, name, repeat=5, variants=None):
         out[label]["ik_ok"] = float(ok.mean())
         series[label] = err
     out["converged"]["iterations"] = second.iterations
+    rnea, held = RneaCheck(gen.model).zmp_error(second, payload)
+    out["converged"]["held_pose_max_mm"] = float(second.zmp_error_held.max() * 1e3)
+    out["rnea_check"] = {"interior_mean_mm": float(rnea.mean() * 1e3),
+                         "interior_max_mm": float(rnea.max() * 1e3),
+                         "held_pose_mm": float(held.max() * 1e3)}
     out["converged"]["generation_time_s"] = ours["converged"][1]
     out["generator_history_mean_mm"] = [round(v * 1e3, 4) for v in second.zmp_error_history]
     out["evaluator_vs_generator_max_diff_mm"] = float(
@@ -302,7 +377,9 @@ def main(argv=None):
               f"{r['baseline']['max_mm']:7.3f} mm   initial {r['initial_guess']['mean_mm']:7.3f}"
               f"   1 it {r['first_iteration']['mean_mm']:6.3f}   converged "
               f"{r['converged']['mean_mm']:6.3f} / {r['converged']['max_mm']:6.3f} mm   "
-              f"ratio {r['ratio_mean_baseline_over_converged']:6.1f}")
+              f"ratio {r['ratio_mean_baseline_over_converged']:6.1f}   RNEA "
+              f"{r['rnea_check']['interior_mean_mm']:.3f} / {r['rnea_check']['interior_max_mm']:.3f}"
+              f" mm, held {r['rnea_check']['held_pose_mm']:.3f} mm")
     print(json.dumps(out))
     return 0
 

@@ -44,7 +44,7 @@ pattern_generator:
       # Iteration cap of the ZMP correction (bounds the generation time) ...
       max_iterations: 6
       # ... which stops once the mean |desired - multibody ZMP| is below this [m].
-      zmp_tolerance: 0.0005
+      zmp_tolerance: 0.0002
       # Correction held at zero on the first 1 (paper) or 2 samples (position and velocity
       # continuous at the connection; the end is then at rest with a free position).
       boundary_fixed_samples: 2

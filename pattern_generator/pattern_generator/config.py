@@ -14,7 +14,7 @@ class GeneratorConfig:
     #: Iteration cap of the ZMP correction (bounds the generation time, paper section 2.2).
     max_iterations: int = 6
     #: Stop iterating once the mean |desired - multibody ZMP| is below this [m].
-    zmp_tolerance: float = 0.0005
+    zmp_tolerance: float = 0.0002
     #: Samples held at zero correction at each end: 1 = paper (position only), 2 = position
     #: and velocity (smooth connection and a true stop).
     boundary_fixed_samples: int = 2

@@ -53,6 +53,11 @@ UPPER_BODY_SPEED_SHARE = 0.8
 #: The pose at the end of a trajectory is held (by the trajectory manager) after the stop;
 #: the ZMP error is evaluated over this long a held pose too [s] (held_pose_zmp_error).
 HELD_POSE_DURATION = 0.5
+#: The iterations also stop when a correction divides the mean ZMP error by less than
+#: 1 / this: the error is then what the boundary conditions leave (after 0.7 s steps, a few
+#: samples at the connection that the executing trajectory's state fixes), which more
+#: iterations cannot remove.
+STALLED_RATIO = 0.8
 #: Peak speed of smoothstep5 over its mean (d/ds of 10 s^3 - 15 s^4 + 6 s^5 at s = 1/2).
 SMOOTHSTEP5_PEAK = 15.0 / 8.0
 
@@ -87,6 +92,14 @@ class PatternGenerator:
         self.upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
         self.leg_terms = LinkTerms(self.model, self.legs)
         self.upper_terms = LinkTerms(self.model, self.upper[1:])
+        lt = self.leg_terms
+        names = [self.model.bodies[b].name for b in lt.order]
+        self._hip_rows = [lt.slot[self.model.body_index(f"{s}_hip_roll_link")] for s in "lr"]
+        self._ankle_rows = [lt.slot[self.model.body_index(f"{s}_ankle_link")] for s in "lr"]
+        self._leg_side = np.array(["lr".index(n[0]) for n in names])
+        # Links from the ankle down stay with the sole.
+        below = {f"{s}_{n}" for s in "lr" for n in ("ankle_link", "foot_link", "toe_link")}
+        self._leg_above_ankle = np.array([0.0 if n in below else 1.0 for n in names])[:, None]
         # COM of the whole robot relative to base_link in the reset pose (root frame): the
         # offset between the pendulum's mass point and the torso in the first guess.
         q = h7.reset_pose_array()[None]
@@ -146,35 +159,65 @@ class PatternGenerator:
         root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
         clock.lap("initial_torso")
 
+        # The stop ends at rest with the COM above the final desired ZMP. The iterations run
+        # on the grid extended by the pose held after the end (``hold`` samples repeating
+        # the last one), whose ZMP equations ask for exactly that; and, since the planned
+        # ZMP alone does not let the pendulum come to rest from any state, the final desired
+        # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
+        # solved with the correction, along the stop's last ZMP transfer.
+        hold = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
+
+        def held(x):
+            return np.concatenate([x, np.repeat(x[-1:], hold, axis=0)])
+
+        ne = n + hold
+        last = tl.phases[-1]
+        ramp = np.zeros((ne, 1))
+        if hold and last.kind == "double" and last.ramp_end is not None:
+            te = dt * np.arange(ne)
+            ramp[:, 0] = smoothstep5((te - last.ramp_start) / (last.ramp_end - last.ramp_start))
+        shift = np.zeros((1, 2))
+        root_rot_e, q_e = held(root_rot), held(q)
+        soles_e = {s: held(soles[s]) for s in soles}
+        sole_rot_e = {s: held(sole_rot[s]) for s in sole_rot}
+        zmp_plan_e, free_e = held(zmp_plan), np.concatenate([free, np.zeros((hold, 1))])
         point_masses = tuple(payload)
-        rot_c = np.ascontiguousarray(root_rot.transpose(1, 2, 0))  # (3, 3, N)
+        rot_c = np.ascontiguousarray(root_rot_e.transpose(1, 2, 0))  # (3, 3, N + H)
         w_root = root_angular_velocity(rot_c, dt)
-        cache = self._upper_body_cache(rot_c, w_root, q, point_masses)
+        cache = self._upper_body_cache(rot_c, w_root, q_e, point_masses)
         clock.lap("upper_body_kinematics")
         per_iteration = []
         errors = []
-        ik_ok = np.ones(n, bool)
+        ik_ok = np.ones(ne, bool)
         fixed = cfg.boundary_fixed_samples
-        prepared = {s: self.ik[s].prepare(root_rot, soles[s][:, :3], sole_rot[s])
+        prepared = {s: self.ik[s].prepare(root_rot_e, soles_e[s][:, :3], sole_rot_e[s])
                     for s in ("l", "r")}
         for it in range(cfg.max_iterations + 1):
             start = clock._last
-            root_pos = np.column_stack([root_xy, root_z])
+            root_pos = np.column_stack([held(root_xy), held(root_z)])
             ik_ok[:] = True
             for s in ("l", "r"):
                 res = self.ik[s].solve_prepared(prepared[s], root_pos)
-                q[:, LEG_COLUMNS[s]] = res.q
+                q_e[:, LEG_COLUMNS[s]] = res.q
                 ik_ok &= res.ok
             clock.lap("ik")
-            zmp, k = self._zmp(root_pos, rot_c, w_root, q, point_masses, cache, clock)
-            zmp_des = (1.0 - free) * zmp_plan + free * zmp
-            e = zmp_des - zmp
+            zmp_e, k, alpha = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache,
+                                        clock)
+            zmp_des_e = (1.0 - free_e) * (zmp_plan_e + ramp @ shift) + free_e * zmp_e
+            e = zmp_des_e - zmp_e
             errors.append(float(np.linalg.norm(e, axis=1).mean()))
-            if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations:
+            stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
+            if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled:
                 per_iteration.append(clock.lap("eq1") - start)
                 break
             clock.lap("eq1")
-            root_xy = root_xy + solve_correction(k, e, dt, fixed)
+            if hold:
+                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=ramp, alpha=alpha)
+                root_xy = root_xy + x_e[:n]
+                shift = shift + s_e
+            else:
+                root_xy = root_xy + solve_correction(k[:n], e[:n], dt, fixed,
+                                                     alpha=alpha[:n])
             clock.lap("solve")
             if it == 0:
                 # The first correction moves the torso by centimetres from the first guess the
@@ -185,6 +228,8 @@ class PatternGenerator:
                 root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
                 clock.lap("torso_height")
             per_iteration.append(clock._last - start)
+        q = q_e[:n]
+        zmp, zmp_des, ik_ok = zmp_e[:n], zmp_des_e[:n], ik_ok[:n]
 
         root_pos = np.column_stack([root_xy, root_z])
         traj = Trajectory(
@@ -201,10 +246,11 @@ class PatternGenerator:
             generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
-            upper_body_wave=upper_wave)
+            upper_body_wave=upper_wave, zmp_held=zmp_e[n:])
         clock.lap("output")
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration
+        traj.info["final_zmp_shift_m"] = shift[0]
         return traj
 
     def held_pose_zmp(self, traj, duration=HELD_POSE_DURATION):
@@ -319,7 +365,7 @@ class PatternGenerator:
         qt = np.ascontiguousarray(q.T)
         pos, prot, com, spin = self.leg_terms.evaluate(p, rot, w_root, qt,
                                                        first_derivative_last(qt, dt))
-        m = self.leg_terms.masses
+        m = m0 = self.leg_terms.masses
         extra = [(pos[r] + np.einsum("imn,m->in", prot[r], np.asarray(pm.offset, float)), pm.mass)
                  for pm in point_masses
                  for r in [self.leg_terms.slot.get(pm.body)] if r is not None and r > 0]
@@ -343,8 +389,20 @@ class PatternGenerator:
                        + upper.mass * (gz * p[j] - p[2] * pdd[j]) + gz * s[j] + p[j] * sdd[2]
                        - p[2] * sdd[j] - pdd[j] * s[2] + upper.t[j])
         zmp = np.stack([(num[0] - hdot[1]) / den, (num[1] + hdot[0]) / den], axis=1)
-        k = (mz.sum(0) + upper.mass * p[2] + s[2]) / den
-        return zmp, k
+        # The sensitivity of this ZMP to a horizontal torso offset x_e (the Newton-like
+        # step): the upper body moves by x_e, a leg link by the share f of it that its COM
+        # height gives between the fixed ankle and the hip (the soles stay where they are),
+        # so the ZMP moves by alpha x_e - k x_e'' with alpha = sum m f (z'' + g) / den and
+        # k = sum m f z / den (Eq. 5 is f = 1 everywhere: alpha = 1).
+        z_hip = pos[self._hip_rows, 2]                                  # (2, N)
+        z_ankle = pos[self._ankle_rows, 2]
+        f = np.clip((com[:len(m0), 2] - z_ankle[self._leg_side])
+                    / (z_hip - z_ankle)[self._leg_side], 0.0, 1.0) * self._leg_above_ankle
+        if extra:
+            f = np.concatenate([f, np.ones((len(extra), f.shape[1]))])
+        alpha = ((f * fz).sum(0) + upper.mass * gz + sdd[2]) / den
+        k = ((f * mz).sum(0) + upper.mass * p[2] + s[2]) / den
+        return zmp, k, alpha
 
     def _posture(self, t, tl, conn, posture):
         """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw

@@ -25,6 +25,8 @@ class Trajectory:
     upper_body_target: (U,) the upper-body goal [rad] this trajectory moves to (without any
     periodic motion); upper_body_wave: (N, U) the periodic motion in its upper-body joints
     (zeros without one): the next trajectory continues the rest when the goal stays the same.
+    zmp_held: (H, 2) multibody ZMP [m] of the last pose held after the stop
+    (generator.HELD_POSE_DURATION) as the generator evaluated it, or None.
     """
 
     t: np.ndarray
@@ -51,6 +53,7 @@ class Trajectory:
     trajectory_id: str = ""
     connected_to: str = ""
     upper_body_wave: np.ndarray = None
+    zmp_held: np.ndarray = None
     joint_names: tuple = h7.JOINT_NAMES
     info: dict = field(default_factory=dict)
 
@@ -74,6 +77,14 @@ class Trajectory:
     def zmp_error(self):
         """|desired - multibody ZMP| per sample (N,) [m]."""
         return np.linalg.norm(self.zmp_desired - self.zmp, axis=1)
+
+    @property
+    def zmp_error_held(self):
+        """|final desired - multibody ZMP| (H,) [m] over the pose held after the stop (empty
+        when not evaluated)."""
+        if self.zmp_held is None:
+            return np.zeros(0)
+        return np.linalg.norm(self.zmp_held - self.zmp_desired[-1], axis=1)
 
     def index_at(self, time):
         """Index of the sample at absolute ``time`` [s] (must be on the grid)."""

@@ -21,10 +21,11 @@ import numpy as np
 from scipy.linalg import solve_banded, solveh_banded
 
 
-def eq6_coefficients(k, dt):
-    """Sub-, main and super-diagonal of Eq. 6 for every sample: (a, b, c), each (N,)."""
+def eq6_coefficients(k, dt, alpha=1.0):
+    """Sub-, main and super-diagonal of Eq. 6 for every sample: (a, b, c), each (N,);
+    ``alpha`` (N,) the ZMP's sensitivity to the offset itself (1 in Eq. 5)."""
     a = -k / (dt * dt)
-    return a, 1.0 - 2.0 * a, a
+    return a, alpha - 2.0 * a, a
 
 
 def thomas(lower, diag, upper, rhs):
@@ -45,10 +46,24 @@ def thomas(lower, diag, upper, rhs):
     return x
 
 
-def solve_correction(k, e, dt, fixed=2):
-    """Torso offset x_e (N, D) [m] for the ZMP error e (N, D) [m] and coefficients k (N,)."""
+def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, alpha=None):
+    """Torso offset x_e (N, D) [m] for the ZMP error e (N, D) [m] and coefficients k (N,).
+
+    ``fixed=2`` only:
+    held: the last ``held`` samples are the final pose held after the stop (the caller
+    extends the grid by them): they share the offset of the last sample before them, and
+    their ZMP equations (x_e'' = 0 there: the held robot's ZMP is its COM projection) make
+    the robot come to rest with its COM above the final desired ZMP. With held = 0 the last
+    sample is at rest after the end (x_{N-1} = x_{N-2}).
+    shift (N, P): also solve for s (P, D), how far the desired ZMP moves along each of
+    these profiles (the stop's, see the generator): the equations become
+    x_e - k x_e'' - shift s = e, and shift_penalty (P,) [-] adds penalty * s^2 to the
+    squares. Returns (x_e, s) then.
+    alpha (N,): the ZMP moves by alpha x_e - k x_e'' (the sensitivity of the multibody ZMP,
+    see the generator); default 1 (Eq. 5).
+    """
     n = k.shape[0]
-    a, b, c = eq6_coefficients(k, dt)
+    a, b, c = eq6_coefficients(k, dt, 1.0 if alpha is None else alpha)
     x = np.zeros_like(e)
     if fixed == 1:
         ab = np.zeros((3, n - 2))
@@ -65,7 +80,7 @@ def solve_correction(k, e, dt, fixed=2):
     # Rows: the ZMP equations of samples 1 .. n-1, three entries each (x_{i-1}, x_i,
     # x_{i+1}); the normal equations A^T A u = A^T e are assembled from those entries with
     # bincount (pentadiagonal: entries of one row are at most 2 columns apart).
-    m = n - 3
+    m = n - 2 - max(int(held), 1)  # free unknowns x_2 .. x_{m+1}; the rest share x_{m+1}
     rows = np.arange(1, n)
     col = np.clip(np.arange(n + 1) - 2, -1, m - 1)  # x index -> u column (-1: fixed zero)
     cols = np.stack([col[rows - 1], col[rows], col[rows + 1]], axis=1)      # (n-1, 3)
@@ -86,7 +101,24 @@ def solve_correction(k, e, dt, fixed=2):
                     ab[2 - off] += np.bincount(start[sel] + off, prod[sel], minlength=m)
     rhs = np.stack([np.bincount(cols.ravel(), (vals * e[rows, j][:, None]).ravel(),
                                 minlength=m) for j in range(e.shape[1])], axis=1)
-    u = solveh_banded(ab, rhs)
-    x[2:-1] = u
-    x[-1] = u[-1]
-    return x
+    if shift is None:
+        u = solveh_banded(ab, rhs)
+    else:
+        # Bordered system: u = z1 + Z2 s from one banded factorisation, then s from the
+        # equations of the extra columns (their Schur complement, P x P).
+        rho = np.asarray(shift, float).reshape(n, -1)[rows]                # (n-1, P)
+        at_rho = np.stack([np.bincount(cols.ravel(), (vals * rho[:, [j]]).ravel(), minlength=m)
+                           for j in range(rho.shape[1])], axis=1)
+        z = solveh_banded(ab, np.column_stack([rhs, at_rho]))
+        z1, z2 = z[:, :e.shape[1]], z[:, e.shape[1]:]
+
+        def a_times(u):
+            return np.einsum("rc,rcd->rd", vals, u[cols])               # A u, (n-1, D)
+        schur = rho.T @ (rho - a_times(z2))
+        if shift_penalty is not None:
+            schur = schur + np.diag(np.broadcast_to(shift_penalty, rho.shape[1:]))
+        s_shift = np.linalg.solve(schur, rho.T @ (a_times(z1) - e[rows]))   # (P, D)
+        u = z1 + z2 @ s_shift
+    x[2:2 + m] = u
+    x[2 + m:] = u[-1]
+    return x if shift is None else (x, s_shift)

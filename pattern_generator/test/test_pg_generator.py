@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import h7_description as h7
+from pattern_generator.kinematics import com_positions, forward_kinematics
 from pattern_generator.bench import connected_case, jumps, table1
 from pattern_generator.generator import (UPPER_BODY_JOINTS, PatternGenerator, PointMass,
                                          generate_from_standing, standing_state)
@@ -61,15 +62,32 @@ def test_turning_sidestepping_backward_converge(kw):
     assert traj.zmp_error.mean() <= 0.5e-3 and traj.zmp_error.max() <= 5e-3
 
 
-def test_ends_standing_still_between_the_feet():
-    first, conn, steps = connected_case(GEN, 1.0)
+@pytest.mark.parametrize("cycle", [0.7, 1.0, 2.0])
+def test_stop_ends_at_rest_with_the_com_above_the_final_desired_zmp(cycle):
+    first, conn, steps = connected_case(GEN, cycle)
     traj = GEN.generate(conn, steps)
-    # The centre of mass settles asymptotically over the 1.2 s stopping step: what is left at
-    # the end is a few mrad/s (lateral sway of the hips) and a few mm/s at the torso.
     assert np.abs(traj.qd[-3:]).max() < 6e-3
     assert np.abs(traj.root_vel[-3:]).max() < 3e-3
-    mid = 0.5 * (traj.soles["l"][-1, :2] + traj.soles["r"][-1, :2])
-    assert np.linalg.norm(traj.zmp[-1] - mid) < 1e-3
+    # At rest: the torso no longer accelerates (it did at 0.2-0.7 m/s^2 before the held
+    # pose was part of the correction), so holding the last pose keeps the ZMP in place.
+    acc = np.diff(traj.root_pos[-4:, :2], 2, axis=0) / traj.dt ** 2
+    assert np.abs(acc).max() < 0.02
+    held = GEN.held_pose_zmp_error(traj)
+    assert held.size == round(0.5 / traj.dt) and held.max() < 2e-3
+    np.testing.assert_allclose(traj.zmp_error_held, held, atol=1e-9)
+    # Independently of the generator's code: the whole-body COM of the last pose (forward
+    # kinematics of every link) stands above the final desired ZMP.
+    pos, rot = forward_kinematics(GEN.model, traj.root_pos[-1:], traj.root_rot[-1:],
+                                  traj.q[-1:])
+    com = (GEN.masses[:, None] * com_positions(GEN.model, pos, rot)[0]).sum(0) / GEN.masses.sum()
+    assert np.linalg.norm(com[:2] - traj.zmp_desired[-1]) < 2e-3
+    # The final desired ZMP moved (to where the robot can come to rest) only along the last
+    # transfer, and stays between the feet: on the segment from the last support foot's
+    # centre to the middle of the feet, within 2 cm.
+    last = traj.timeline.phases[-1]
+    a, b = last.zmp_from, last.zmp_to
+    s_ = np.clip(np.dot(traj.zmp_desired[-1] - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
+    assert np.linalg.norm(a + s_ * (b - a) - traj.zmp_desired[-1]) < 0.02
 
 
 def test_payload_changes_the_torso_path():
