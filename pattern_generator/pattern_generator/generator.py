@@ -53,6 +53,9 @@ UPPER_BODY_SPEED_SHARE = 0.8
 #: The pose at the end of a trajectory is held (by the trajectory manager) after the stop;
 #: the ZMP error is evaluated over this long a held pose too [s] (held_pose_zmp_error).
 HELD_POSE_DURATION = 0.5
+#: Held samples the iterations evaluate (the second difference's one-sided stencil at the
+#: end spans 4); the last of them is weighted for the rest of HELD_POSE_DURATION.
+HELD_SAMPLES = 4
 #: The iterations also stop when a correction divides the mean ZMP error by less than
 #: 1 / this: the error is then what the boundary conditions leave (after 0.7 s steps, a few
 #: samples at the connection that the executing trajectory's state fixes), which more
@@ -165,7 +168,10 @@ class PatternGenerator:
         # ZMP alone does not let the pendulum come to rest from any state, the final desired
         # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
         # solved with the correction, along the stop's last ZMP transfer.
-        hold = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
+        hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
+        # Past the finite-difference stencils every held sample is the same static pose: the
+        # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
+        hold = min(hold_total, HELD_SAMPLES)
 
         def held(x):
             return np.concatenate([x, np.repeat(x[-1:], hold, axis=0)])
@@ -181,6 +187,9 @@ class PatternGenerator:
         soles_e = {s: held(soles[s]) for s in soles}
         sole_rot_e = {s: held(sole_rot[s]) for s in sole_rot}
         zmp_plan_e, free_e = held(zmp_plan), np.concatenate([free, np.zeros((hold, 1))])
+        weight = np.ones(ne)
+        if hold:
+            weight[-1] = hold_total - hold + 1
         point_masses = tuple(payload)
         rot_c = np.ascontiguousarray(root_rot_e.transpose(1, 2, 0))  # (3, 3, N + H)
         w_root = root_angular_velocity(rot_c, dt)
@@ -188,31 +197,30 @@ class PatternGenerator:
         clock.lap("upper_body_kinematics")
         per_iteration = []
         errors = []
-        ik_ok = np.ones(ne, bool)
         fixed = cfg.boundary_fixed_samples
-        prepared = {s: self.ik[s].prepare(root_rot_e, soles_e[s][:, :3], sole_rot_e[s])
-                    for s in ("l", "r")}
+        prepared = self.ik["l"].stack_prepared(
+            self.ik["r"], *(self.ik[s].prepare(root_rot_e, soles_e[s][:, :3], sole_rot_e[s])
+                            for s in ("l", "r")))
         for it in range(cfg.max_iterations + 1):
             start = clock._last
             root_pos = np.column_stack([held(root_xy), held(root_z)])
-            ik_ok[:] = True
-            for s in ("l", "r"):
-                res = self.ik[s].solve_prepared(prepared[s], root_pos)
-                q_e[:, LEG_COLUMNS[s]] = res.q
-                ik_ok &= res.ok
+            res = self.ik["l"].solve_prepared(prepared, np.concatenate([root_pos, root_pos]))
+            q_e[:, LEG_COLUMNS["l"]], q_e[:, LEG_COLUMNS["r"]] = res.q[:ne], res.q[ne:]
+            ik_ok = res.ok[:ne] & res.ok[ne:]
             clock.lap("ik")
             zmp_e, k, alpha = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache,
                                         clock)
             zmp_des_e = (1.0 - free_e) * (zmp_plan_e + ramp @ shift) + free_e * zmp_e
             e = zmp_des_e - zmp_e
-            errors.append(float(np.linalg.norm(e, axis=1).mean()))
+            errors.append(float((weight * np.linalg.norm(e, axis=1)).sum() / weight.sum()))
             stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
             if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled:
                 per_iteration.append(clock.lap("eq1") - start)
                 break
             clock.lap("eq1")
             if hold:
-                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=ramp, alpha=alpha)
+                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=ramp, alpha=alpha,
+                                            weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
             else:
@@ -246,7 +254,8 @@ class PatternGenerator:
             generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
-            upper_body_wave=upper_wave, zmp_held=zmp_e[n:])
+            upper_body_wave=upper_wave,
+            zmp_held=np.concatenate([zmp_e[n:], np.repeat(zmp_e[-1:], hold_total - hold, 0)]))
         clock.lap("output")
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration

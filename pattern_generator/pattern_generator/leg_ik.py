@@ -39,6 +39,7 @@ class _Prepared:
     hip: np.ndarray
     sole_rot: np.ndarray
     m: np.ndarray
+    sign: np.ndarray = None  # (N, 6) axis signs when legs are stacked (stack_prepared)
 
 
 class LegIK:
@@ -77,6 +78,25 @@ class LegIK:
         m = np.einsum("nji,njk->nik", root_rot, sole_rot)
         return _Prepared(ankle=ankle, hip=hip, sole_rot=sole_rot, m=m)
 
+    def stack_prepared(self, other, mine, theirs):
+        """One _Prepared for this leg's ``mine`` and the ``other`` LegIK's ``theirs``
+        (rows: this leg's samples, then the other's), so that both legs are solved in one
+        vectorised pass of solve_prepared (with the root positions stacked the same way).
+        The legs must mirror each other (same segment lengths)."""
+        if (self.a, self.b, self.alpha) != (other.a, other.b, other.alpha) or not (
+                np.array_equal(self.ankle_to_sole, other.ankle_to_sole)
+                and np.array_equal(self.thigh, other.thigh)
+                and np.array_equal(self.shank, other.shank)):
+            raise ValueError("legs of different geometry cannot be stacked")
+        n, k = mine.ankle.shape[0], theirs.ankle.shape[0]
+        return _Prepared(
+            ankle=np.concatenate([mine.ankle, theirs.ankle]),
+            hip=np.concatenate([mine.hip, theirs.hip]),
+            sole_rot=np.concatenate([mine.sole_rot, theirs.sole_rot]),
+            m=np.concatenate([mine.m, theirs.m]),
+            sign=np.concatenate([np.broadcast_to(self.sign, (n, 6)),
+                                 np.broadcast_to(other.sign, (k, 6))]))
+
     def solve_prepared(self, prep, root_pos):
         """LegIKResult for the root positions (N, 3) [m] of a ``prepare``d sole and root
         rotation."""
@@ -109,6 +129,7 @@ class LegIK:
         pitch = np.arctan2(-n20, n22)
         q3 = pitch - q4 - q5
         q3 = (q3 + np.pi) % (2 * np.pi) - np.pi
-        q = np.stack([q1, q2, q3, q4, q5, q6], axis=1) * self.sign
+        q = np.stack([q1, q2, q3, q4, q5, q6], axis=1) * (self.sign if prep.sign is None
+                                                          else prep.sign)
         q = np.concatenate([q, np.zeros((q.shape[0], 1))], axis=1)
         return LegIKResult(q=q, ok=ok)

@@ -46,7 +46,8 @@ def thomas(lower, diag, upper, rhs):
     return x
 
 
-def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, alpha=None):
+def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, alpha=None,
+                     weights=None):
     """Torso offset x_e (N, D) [m] for the ZMP error e (N, D) [m] and coefficients k (N,).
 
     ``fixed=2`` only:
@@ -61,6 +62,8 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
     squares. Returns (x_e, s) then.
     alpha (N,): the ZMP moves by alpha x_e - k x_e'' (the sensitivity of the multibody ZMP,
     see the generator); default 1 (Eq. 5).
+    weights (N,): weight of each sample's equation in the least squares (default 1; a
+    held sample standing for several identical ones).
     """
     n = k.shape[0]
     a, b, c = eq6_coefficients(k, dt, 1.0 if alpha is None else alpha)
@@ -86,20 +89,21 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
     cols = np.stack([col[rows - 1], col[rows], col[rows + 1]], axis=1)      # (n-1, 3)
     vals = np.stack([a[rows], b[rows], c[rows]], axis=1)
     vals = np.where(cols >= 0, vals, 0.0)
+    e_rows = e[rows]
+    if weights is not None:
+        root_w = np.sqrt(np.asarray(weights, float)[rows])
+        vals = vals * root_w[:, None]
+        e_rows = e_rows * root_w[:, None]
     cols = np.maximum(cols, 0)
     ab = np.zeros((3, m))
-    for s in range(3):
-        for t in range(3):
-            d = cols[:, t] - cols[:, s]
-            keep = d >= 0
-            prod = vals[keep, s] * vals[keep, t]
-            start = cols[keep, s]
-            for off in (0, 1, 2):
-                sel = d[keep] == off
-                if sel.any():
-                    # (A^T A)[j, j + off] lives at ab[2 - off, j + off] (upper form).
-                    ab[2 - off] += np.bincount(start[sel] + off, prod[sel], minlength=m)
-    rhs = np.stack([np.bincount(cols.ravel(), (vals * e[rows, j][:, None]).ravel(),
+    offset = cols[:, None, :] - cols[:, :, None]                 # (n-1, 3, 3): t - s
+    prod = vals[:, :, None] * vals[:, None, :]
+    first = np.broadcast_to(cols[:, :, None], offset.shape)
+    for off in (0, 1, 2):
+        # (A^T A)[j, j + off] lives at ab[2 - off, j + off] (upper form).
+        sel = offset == off
+        ab[2 - off] += np.bincount(first[sel] + off, prod[sel], minlength=m)[:m]
+    rhs = np.stack([np.bincount(cols.ravel(), (vals * e_rows[:, j][:, None]).ravel(),
                                 minlength=m) for j in range(e.shape[1])], axis=1)
     if shift is None:
         u = solveh_banded(ab, rhs)
@@ -107,6 +111,8 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
         # Bordered system: u = z1 + Z2 s from one banded factorisation, then s from the
         # equations of the extra columns (their Schur complement, P x P).
         rho = np.asarray(shift, float).reshape(n, -1)[rows]                # (n-1, P)
+        if weights is not None:
+            rho = rho * root_w[:, None]
         at_rho = np.stack([np.bincount(cols.ravel(), (vals * rho[:, [j]]).ravel(), minlength=m)
                            for j in range(rho.shape[1])], axis=1)
         z = solveh_banded(ab, np.column_stack([rhs, at_rho]))
@@ -117,7 +123,7 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
         schur = rho.T @ (rho - a_times(z2))
         if shift_penalty is not None:
             schur = schur + np.diag(np.broadcast_to(shift_penalty, rho.shape[1:]))
-        s_shift = np.linalg.solve(schur, rho.T @ (a_times(z1) - e[rows]))   # (P, D)
+        s_shift = np.linalg.solve(schur, rho.T @ (a_times(z1) - e_rows))    # (P, D)
         u = z1 + z2 @ s_shift
     x[2:2 + m] = u
     x[2 + m:] = u[-1]
