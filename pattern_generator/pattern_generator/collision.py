@@ -57,6 +57,7 @@ import h7_description as h7
 
 from .errors import PatternGeneratorError
 from .kinematics import forward_kinematics, load_robot_model
+from .link_terms import LinkTerms
 
 _LOWER = ("shank_link", "ankle_link", "foot_link", "toe_link")
 
@@ -214,21 +215,30 @@ class CollisionReport:
     True where ``distance`` is the true one (capsule pairs, and box entries refined with fcl),
     False where it is a lower bound (bounding capsules, only where that bound already clears
     margin + slack). pairs: the P (left, right) link names. fcl_calls: fcl.distance calls made.
+    computed (N, P) or None (all): entries whose capsule distance was computed; the others
+    (``check(..., every > 1)``) hold the displacement bound between computed samples, which
+    clears margin + slack. The minimum is over the computed entries.
     """
 
     distance: np.ndarray
     exact: np.ndarray
     pairs: tuple
     fcl_calls: int
+    computed: np.ndarray = None
+
+    def _candidates(self):
+        if self.computed is None:
+            return self.distance
+        return np.where(self.computed, self.distance, np.inf)
 
     def min_entry(self):
-        """(sample index, pair index) of the smallest distance."""
-        k, p = np.unravel_index(int(np.argmin(self.distance)), self.distance.shape)
+        """(sample index, pair index) of the smallest distance (of the computed entries)."""
+        k, p = np.unravel_index(int(np.argmin(self._candidates())), self.distance.shape)
         return int(k), int(p)
 
     @property
     def min_distance(self):
-        return float(self.distance.min()) if self.distance.size else float("inf")
+        return float(self._candidates().min()) if self.distance.size else float("inf")
 
     @property
     def min_pair(self):
@@ -236,6 +246,16 @@ class CollisionReport:
             return ""
         a, b = self.pairs[self.min_entry()[1]]
         return f"{a}/{b}"
+
+
+class _SampleView:
+    """pos[k] / rot[k] of components-first link poses (sample axis last), for fcl."""
+
+    def __init__(self, a):
+        self.a = a
+
+    def __getitem__(self, k):
+        return self.a[..., k]
 
 
 class LegCollisionChecker:
@@ -268,6 +288,8 @@ class LegCollisionChecker:
                 need.add(i)
                 i = self.model.bodies[i].parent
         self._fk_bodies = sorted(need)
+        self._terms = LinkTerms(self.model, self._fk_bodies)
+        self._rows = np.array([self._terms.slot[i] for i in self.bodies])
         slot = {b: s + 1 for s, b in enumerate(self._fk_bodies)}
         self._slots = np.array([slot[i] for i in self.bodies])
         li = {n: i for i, n in enumerate(links)}
@@ -317,14 +339,71 @@ class LegCollisionChecker:
             d = min(0.0, fcl.distance(oa, ob, self._signed, fcl.DistanceResult()))
         return float(d)
 
-    def check(self, root_pos, root_rot, q, margin):
+    def sparse_bound_distances(self, pos, rot, every, threshold):
+        """(N, P) capsule distances [m] as bound_distances (but of link poses pos (L, 3, N),
+        rot (L, 3, 3, N), sample axis last), computed on every ``every``-th
+        sample (and the last) and wherever a cheap bound is below ``threshold`` [m]; and the
+        (N, P) mask of the computed entries.
+
+        Between two computed samples a pair's distance changes by at most the largest
+        endpoint displacements of its two segments, summed per step (every point of a
+        segment moves by at most the larger of its endpoints' moves), so for computed
+        samples j < k < l: d_k >= max(d_j - D(j, k), d_l - D(k, l)). The entries not
+        computed hold that bound, which is at least ``threshold``."""
+        n = pos.shape[-1]
+        # pos (L, 3, N), rot (L, 3, 3, N) components first; segments (3, N, L).
+        start = (pos + np.einsum("lcmn,lm->lcn", rot, self._seg_start)).transpose(1, 2, 0)
+        direc = np.einsum("lcmn,lm->lcn", rot, self._seg_dir).transpose(1, 2, 0)
+        coarse = np.unique(np.append(np.arange(0, n, every), n - 1))
+        ia, ib = self._ia, self._ib
+        rad = self._rad[ia] + self._rad[ib]
+        d = np.empty((n, len(self.pairs)))
+        sc, dc = start[:, coarse], direc[:, coarse]
+        d[coarse] = _segment_distances(sc[:, :, ia], dc[:, :, ia], sc[:, :, ib],
+                                       dc[:, :, ib]) - rad
+        end = start + direc
+        step = np.maximum(np.sqrt((np.diff(start, axis=1) ** 2).sum(0)),
+                          np.sqrt((np.diff(end, axis=1) ** 2).sum(0)))         # (N-1, L)
+        moved = np.zeros((n, len(self.pairs)))
+        moved[1:] = np.cumsum(step[:, ia] + step[:, ib], axis=0)
+        idx = np.arange(n)
+        right = coarse[np.minimum(np.searchsorted(coarse, idx), coarse.size - 1)]
+        left = coarse[np.searchsorted(coarse, idx, side="right") - 1]
+        bound = np.maximum(d[left] - (moved - moved[left]), d[right] - (moved[right] - moved))
+        computed = np.zeros(d.shape, bool)
+        computed[coarse] = True
+        d[~computed] = bound[~computed]
+        ks, ps = np.nonzero(~computed & (bound < threshold))
+        if ks.size:
+            d[ks, ps] = _segment_distances(start[:, ks, ia[ps]], direc[:, ks, ia[ps]],
+                                           start[:, ks, ib[ps]], direc[:, ks, ib[ps]]) - rad[ps]
+            computed[ks, ps] = True
+        return d, computed
+
+    def check(self, root_pos, root_rot, q, margin, every=1):
         """CollisionReport for N samples (root_pos (N, 3), root_rot (N, 3, 3), q (N, 36));
-        entries whose bound is below ``margin`` + slack [m] are refined with fcl."""
-        pos, rot = self.link_poses(root_pos, root_rot, q)
-        d = self.bound_distances(pos, rot)
+        entries whose bound is below ``margin`` + slack [m] are refined with fcl.
+
+        every > 1: capsule distances on every ``every``-th sample only, and wherever the
+        bound between them (sparse_bound_distances) is below margin + slack: the same
+        failures and fcl calls as every = 1, with the minimum over the computed entries."""
+        computed = None
+        if every > 1 and root_pos.shape[0] > 2:
+            pc, rc = self._terms.poses(np.ascontiguousarray(root_pos.T),
+                                       np.ascontiguousarray(root_rot.transpose(1, 2, 0)),
+                                       np.ascontiguousarray(q.T))
+            pc, rc = pc[self._rows], rc[self._rows]
+            d, computed = self.sparse_bound_distances(pc, rc, every, margin + self.slack)
+            pos, rot = _SampleView(pc), _SampleView(rc)
+        else:
+            pos, rot = self.link_poses(root_pos, root_rot, q)
+            d = self.bound_distances(pos, rot)
         exact = np.broadcast_to(self._pair_exact, d.shape).copy()
-        ks, ps = np.nonzero(~exact & (d < margin + self.slack))
+        if computed is not None:
+            exact &= computed
+        ks, ps = np.nonzero(~np.broadcast_to(self._pair_exact, d.shape)
+                            & (d < margin + self.slack))
         for k, p in zip(ks.tolist(), ps.tolist()):
             d[k, p] = self.fcl_distance(p, pos[k], rot[k])
         exact[ks, ps] = True
-        return CollisionReport(d, exact, self.pairs, int(ks.size))
+        return CollisionReport(d, exact, self.pairs, int(ks.size), computed)

@@ -94,6 +94,32 @@ class LinkTerms:
             i = j
         self.masses = np.array([model.bodies[b].mass for b in order])
 
+    def poses(self, root_pos, root_rot, q):
+        """Poses of the bodies for N samples: pos (B+1, 3, N) [m], rot (B+1, 3, 3, N) in
+        odom, rows in ``self.slot`` order (root first); arguments as in ``evaluate``."""
+        n = root_pos.shape[-1]
+        nb = len(self.order) + 1
+        pos = np.empty((nb, 3, n))
+        rot = np.empty((nb, 3, 3, n))
+        pos[0], rot[0] = root_pos, root_rot
+        for g in self.groups:
+            rows, par = g["rows"], g["parents"]
+            pr = rot[par]
+            o = g["origin"]
+            pos[rows] = pos[par] + (pr[:, :, 0] * o[:, 0, None, None]
+                                    + pr[:, :, 1] * o[:, 1, None, None]
+                                    + pr[:, :, 2] * o[:, 2, None, None])
+            angle = q[g["joints"]]
+            s = (np.sin(angle) * g["sign"])[:, None]
+            c = np.cos(angle)[:, None]
+            k, a, b = g["k"], g["a"], g["b"]
+            r = rot[rows]
+            r[:, :, k] = pr[:, :, k]
+            r[:, :, a] = c * pr[:, :, a] + s * pr[:, :, b]
+            r[:, :, b] = c * pr[:, :, b] - s * pr[:, :, a]
+            rot[rows] = r
+        return pos, rot
+
     def evaluate(self, root_pos, root_rot, root_w, q, qd):
         """Poses, COMs and spin of the bodies for N samples.
 

@@ -31,6 +31,11 @@ from .errors import ValidationFailed
 
 _log = logging.getLogger(__name__)
 
+#: The capsule distances are computed on every this many samples, and wherever the bound
+#: between them (collision.LegCollisionChecker.sparse_bound_distances) comes within the
+#: margin + slack: the same failures, worst amounts and fcl calls as on every sample.
+COLLISION_SAMPLE_EVERY = 4
+
 CHECKS = ("malformed", "ik", "finite", "joint_range", "joint_velocity", "self_collision")
 
 
@@ -234,7 +239,7 @@ def validate(traj, margins=ValidationMargins(), collision_checker=None):
         keep = np.nonzero(finite)[0]
         if keep.size:
             rep = checker.check(traj.root_pos[keep], traj.root_rot[keep], traj.q[keep],
-                                margins.collision_distance)
+                                margins.collision_distance, every=COLLISION_SAMPLE_EVERY)
             calls = rep.fcl_calls
             k, p = rep.min_entry()
             min_d, min_pair, min_t = rep.min_distance, rep.min_pair, float(t[keep[k]])

@@ -258,3 +258,28 @@ def test_removed_pairs_never_decide_a_walking_like_pose(margin):
 
 def test_fcl_is_the_python_fcl_binding():
     assert hasattr(fcl, "Capsule") and hasattr(fcl, "distance")
+
+
+@pytest.mark.parametrize("every", [2, 4, 9])
+def test_sparse_check_decides_like_the_full_one(every):
+    """Capsule distances on every few samples plus the displacement bound in between: the
+    same entries below margin + slack (so the same failures and fcl calls), and a true
+    lower bound elsewhere."""
+    checker = LegCollisionChecker()
+    rng = np.random.default_rng(3)
+    root_pos, root_rot, q = _walking_envelope(rng, 500)
+    # A continuous motion (the bound needs neighbouring samples close to each other).
+    order = np.argsort(q[:, LEG_COLS["l"][3]])
+    root_pos, root_rot, q = root_pos[order], root_rot[order], q[order]
+    full = checker.check(root_pos, root_rot, q, MARGIN)
+    sparse = checker.check(root_pos, root_rot, q, MARGIN, every=every)
+    near = full.distance < MARGIN + checker.slack
+    assert near.any() and (~near).any()
+    np.testing.assert_array_equal(sparse.distance < MARGIN + checker.slack, near)
+    np.testing.assert_allclose(sparse.distance[near], full.distance[near], atol=1e-5)
+    assert sparse.fcl_calls == full.fcl_calls
+    assert np.all(sparse.distance <= full.distance + 1e-5)  # fcl: ~1e-6 with other poses
+    skipped = ~sparse.computed
+    assert skipped.any() and np.all(sparse.distance[skipped] >= MARGIN + checker.slack)
+    assert not sparse.exact[skipped].any()
+    assert sparse.min_distance == pytest.approx(full.min_distance, abs=1e-5)
