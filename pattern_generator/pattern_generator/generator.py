@@ -361,7 +361,8 @@ class PatternGenerator:
         j = (m[:, None, None] * c0[:, :, None] * c0[:, None, :]).sum(0)
         s = np.einsum("imn,m->in", rot, s0)
         rdd = second_derivative_last(rot, dt)
-        a = np.einsum("abn,bd,cdn->acn", rdd, j, rot, optimize=True)   # R'' J R^T
+        jr = np.einsum("bd,cdn->bcn", j, rot)                             # J R^T
+        a = np.einsum("abn,bcn->acn", rdd, jr)                            # R'' J R^T
         t = np.stack([a[2, 0] - a[0, 2], a[2, 1] - a[1, 2]])
         hdot = first_derivative_last(rigid_spin(rot, inertia, w_root), dt)
         return UpperBody(float(m.sum()), s, np.einsum("imn,m->in", rdd, s0), t, hdot)

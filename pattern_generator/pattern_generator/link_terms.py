@@ -80,9 +80,15 @@ class LinkTerms:
             k = keyed[i][1]
             inertia = np.stack([b.inertia for b in bs])
             diagonal = np.count_nonzero(inertia - inertia * np.eye(3)) == 0
+            parents = np.array([slot[b.parent] for b in bs])
+            # Rows are contiguous; so are the parents of a chain level (views, no copies).
+            contiguous = np.all(np.diff(parents) == 1)
             self.groups.append(dict(
                 rows=np.arange(i + 1, j + 1),
-                parents=np.array([slot[b.parent] for b in bs]),
+                slice=slice(i + 1, j + 1), com_slice=slice(i, j),
+                parents=parents, from_root=bool(np.all(parents == 0)),
+                parent_index=(slice(parents[0], parents[-1] + 1) if contiguous
+                              else (slice(0, 1) if np.all(parents == 0) else parents)),
                 joints=np.array([b.joint_index for b in bs]),
                 k=k, a=(k + 1) % 3, b=(k + 2) % 3,
                 sign=np.array([np.sign(b.axis[k]) for b in bs])[:, None],
@@ -103,12 +109,12 @@ class LinkTerms:
         rot = np.empty((nb, 3, 3, n))
         pos[0], rot[0] = root_pos, root_rot
         for g in self.groups:
-            rows, par = g["rows"], g["parents"]
+            rows, par = g["slice"], g["parent_index"]
             pr = rot[par]
-            o = g["origin"]
-            pos[rows] = pos[par] + (pr[:, :, 0] * o[:, 0, None, None]
-                                    + pr[:, :, 1] * o[:, 1, None, None]
-                                    + pr[:, :, 2] * o[:, 2, None, None])
+            if g["from_root"]:
+                pos[rows] = pos[0] + np.einsum("imn,gm->gin", rot[0], g["origin"])
+            else:
+                pos[rows] = pos[par] + np.einsum("gimn,gm->gin", pr, g["origin"])
             angle = q[g["joints"]]
             s = (np.sin(angle) * g["sign"])[:, None]
             c = np.cos(angle)[:, None]
@@ -117,7 +123,6 @@ class LinkTerms:
             r[:, :, k] = pr[:, :, k]
             r[:, :, a] = c * pr[:, :, a] + s * pr[:, :, b]
             r[:, :, b] = c * pr[:, :, b] - s * pr[:, :, a]
-            rot[rows] = r
         return pos, rot
 
     def evaluate(self, root_pos, root_rot, root_w, q, qd):
@@ -138,30 +143,30 @@ class LinkTerms:
         spin = np.zeros((3, n))
         pos[0], rot[0], w[0] = root_pos, root_rot, root_w
         for g in self.groups:
-            rows, par = g["rows"], g["parents"]
-            pr = rot[par]                                           # (G, 3, 3, N)
-            o = g["origin"]
-            p = pos[par] + (pr[:, :, 0] * o[:, 0, None, None] + pr[:, :, 1] * o[:, 1, None, None]
-                            + pr[:, :, 2] * o[:, 2, None, None])
+            rows, par = g["slice"], g["parent_index"]
+            pr = rot[par]                          # (G, 3, 3, N), a view for a chain
+            if g["from_root"]:
+                p = pos[0] + np.einsum("imn,gm->gin", rot[0], g["origin"])
+            else:
+                p = pos[par] + np.einsum("gimn,gm->gin", pr, g["origin"])
             angle = q[g["joints"]]                                  # (G, N)
             s = (np.sin(angle) * g["sign"])[:, None]
             c = np.cos(angle)[:, None]
             k, a, b = g["k"], g["a"], g["b"]
-            r = np.empty_like(pr)
+            r = rot[rows]                          # written in place
             r[:, :, k] = pr[:, :, k]
             r[:, :, a] = c * pr[:, :, a] + s * pr[:, :, b]
             r[:, :, b] = c * pr[:, :, b] - s * pr[:, :, a]
-            ww = w[par] + pr[:, :, k] * (g["sign"] * qd[g["joints"]])[:, None]
-            pos[rows], rot[rows], w[rows] = p, r, ww
-            cl = g["com"]
-            com[rows - 1] = p + (r[:, :, 0] * cl[:, 0, None, None] + r[:, :, 1] * cl[:, 1, None, None]
-                                 + r[:, :, 2] * cl[:, 2, None, None])
-            wb = (r * ww[:, :, None]).sum(1)                        # R^T w, (G, 3, N)
+            ww = w[rows]
+            np.add(w[par], pr[:, :, k] * (g["sign"] * qd[g["joints"]])[:, None], out=ww)
+            pos[rows] = p
+            com[g["com_slice"]] = p + np.einsum("gimn,gm->gin", r, g["com"])
+            wb = np.einsum("gimn,gin->gmn", r, ww)                  # R^T w, (G, 3, N)
             if g["inertia_diag"] is not None:
                 iw = g["inertia_diag"] * wb
             else:
                 iw = np.einsum("gml,gln->gmn", g["inertia"], wb)
-            spin += (r * iw[:, None]).sum((0, 2))
+            spin += np.einsum("gimn,gmn->in", r, iw)
         return pos, rot, com, spin
 
 
