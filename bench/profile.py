@@ -36,7 +36,8 @@ import numpy as np
 from pattern_generator.bench import connected_case
 from pattern_generator.config import GeneratorConfig
 from pattern_generator.generator import PatternGenerator
-from pattern_generator.validation import ValidationMargins, default_checker, validate
+from pattern_generator.validation import (COLLISION_SAMPLE_EVERY, ValidationMargins,
+                                          default_checker, validate)
 
 #: Generation stages in the order they run, with the label of the table.
 GENERATION_STAGES = (
@@ -68,9 +69,16 @@ def _joint_checks(traj, margins):
         collision_slack=margins.collision_slack, check_collision=False))
 
 
-def _collision_bound(checker, traj):
-    pos, rot = checker.link_poses(traj.root_pos, traj.root_rot, traj.q)
-    return checker.bound_distances(pos, rot), pos, rot
+def _collision_bound(checker, traj, margins):
+    """Link poses and capsule distances as validate() has LegCollisionChecker.check compute
+    them (every COLLISION_SAMPLE_EVERY-th sample and near the margin)."""
+    pos, rot = checker._terms.poses(np.ascontiguousarray(traj.root_pos.T),
+                                    np.ascontiguousarray(traj.root_rot.transpose(1, 2, 0)),
+                                    np.ascontiguousarray(traj.q.T))
+    pos, rot = pos[checker._rows], rot[checker._rows]
+    d, _ = checker.sparse_bound_distances(pos, rot, COLLISION_SAMPLE_EVERY,
+                                          margins.collision_distance + checker.slack)
+    return d, pos, rot
 
 
 def _fcl(checker, d, pos, rot, margins):
@@ -78,7 +86,7 @@ def _fcl(checker, d, pos, rot, margins):
     exact = np.broadcast_to(checker._pair_exact, d.shape)
     ks, ps = np.nonzero(~exact & (d < margins.collision_distance + checker.slack))
     for k, p in zip(ks.tolist(), ps.tolist()):
-        checker.fcl_distance(p, pos[k], rot[k])
+        checker.fcl_distance(p, pos[..., k], rot[..., k])
     return int(ks.size)
 
 
@@ -121,7 +129,7 @@ def profile(cycle=1.0, repeat=15, dt=0.005):
             stages[k].append(traj.info["stage_cpu_s"].get(k, 0.0))
         passes.append(traj.info["iteration_cpu_s"])
         val["joint_checks"].append(_cpu(_joint_checks, traj, margins)[0])
-        c, (d, pos, rot) = _cpu(_collision_bound, checker, traj)
+        c, (d, pos, rot) = _cpu(_collision_bound, checker, traj, margins)
         val["collision_bound"].append(c)
         c, fcl_calls = _cpu(_fcl, checker, d, pos, rot, margins)
         val["fcl"].append(c)
@@ -160,7 +168,7 @@ def table(out):
     v = out["validation_cpu_s"]
     rows += [("validation: joint limits (IK flag, finite, ranges, velocities)",
               v["joint_checks"]),
-             ("validation: collision bound (link poses, capsule distances)",
+             ("validation: collision bound (link poses, capsule distances, bound between)",
               v["collision_bound"]),
              (f"validation: fcl ({out['fcl_calls']} calls)", v["fcl"]),
              ("**validate() total**", v["validate"]),
