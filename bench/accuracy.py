@@ -41,11 +41,13 @@ import h7_description as h7
 from pattern_generator.config import GeneratorConfig
 from pattern_generator.connection import connection_state
 from pattern_generator.gait import desired_zmp
-from pattern_generator.generator import (LEG_COLUMNS, PatternGenerator, PointMass,
-                                         generate_from_standing, standing_state)
+from pattern_generator.generator import (HELD_POSE_DURATION, LEG_COLUMNS, PatternGenerator,
+                                         PointMass, generate_from_standing, standing_state)
 from pattern_generator.kinematics import com_positions, forward_kinematics
 from pattern_generator.leg_ik import LegIK
-from pattern_generator.multibody_zmp import multibody_zmp, spin_momentum
+from pattern_generator.link_terms import (LinkTerms, first_derivative_last, rigid_spin,
+                                          root_angular_velocity)
+from pattern_generator.multibody_zmp import multibody_zmp
 from pattern_generator.rotations import yaw_to_matrix
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -84,6 +86,7 @@ class Evaluator:
         self.ik = {s: LegIK(s) for s in ("l", "r")}
         self.masses = self.model.masses
         self.inertias = np.stack([b.inertia for b in self.model.bodies])
+        self.links = LinkTerms(self.model, range(1, len(self.model.bodies)))
 
     def legs(self, root_pos, root_rot, soles, q):
         """q (N, 36) with both legs solved for the soles (dict side -> (N, 4) x, y, z, yaw),
@@ -113,12 +116,32 @@ class Evaluator:
 
     def zmp(self, root_xy, traj, payload):
         """Multibody ZMP (N, 2) [m] of the torso horizontal path ``root_xy`` (N, 2) with the
-        torso height, rotation, soles and upper body of ``traj``; and IK success (N,)."""
-        root_pos = np.column_stack([root_xy, traj.root_pos[:, 2]])
-        q, ok = self.legs(root_pos, traj.root_rot, traj.soles, traj.q)
-        _, com, masses, rot = self.com(root_pos, traj.root_rot, q, payload)
-        spin = spin_momentum(rot, self.inertias, self.dt)
-        return multibody_zmp(com, masses, spin, self.dt).zmp, ok
+        torso height, rotation, soles and upper body of ``traj``; and IK success (N,).
+        The last pose is held for HELD_POSE_DURATION after the end, as the trajectory
+        manager holds it (so the differences at the end are central ones, not one-sided)."""
+        n = root_xy.shape[0]
+        h = int(round(HELD_POSE_DURATION / self.dt))
+
+        def held(x):
+            return np.concatenate([x, np.repeat(x[-1:], h, axis=0)])
+
+        root_pos = held(np.column_stack([root_xy, traj.root_pos[:, 2]]))
+        root_rot = held(traj.root_rot)
+        soles = {s: held(v) for s, v in traj.soles.items()}
+        q, ok = self.legs(root_pos, root_rot, soles, held(traj.q))
+        _, com, masses, rot = self.com(root_pos, root_rot, q, payload)
+        zmp = multibody_zmp(com, masses, self.spin(root_rot, q), self.dt).zmp
+        return zmp[:n], ok[:n]
+
+    def spin(self, root_rot, q):
+        """Spin momentum (N, 3) of every link, angular velocities from the joint rates (as
+        the generator takes them; Pinocchio's RNEA gets them the same way from the samples)."""
+        rot = np.ascontiguousarray(root_rot.transpose(1, 2, 0))
+        w = root_angular_velocity(rot, self.dt)
+        qt = np.ascontiguousarray(q.T)
+        _, _, _, spin = self.links.evaluate(np.zeros((3, q.shape[0])), rot, w, qt,
+                                            first_derivative_last(qt, self.dt))
+        return (spin + rigid_spin(rot, self.inertias[0], w)).T
 
     def stance_com_offset(self, traj, stance, payload):
         """Whole-body COM relative to the root (N, 3) [m, odom axes] in the trajectory's

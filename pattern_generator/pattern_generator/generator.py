@@ -61,6 +61,8 @@ HELD_SAMPLES = 4
 #: samples at the connection that the executing trajectory's state fixes), which more
 #: iterations cannot remove.
 STALLED_RATIO = 0.8
+#: Upper-body postures whose rigid-body constants are kept (_rigid_upper_body).
+RIGID_CACHE_SIZE = 16
 #: Peak speed of smoothstep5 over its mean (d/ds of 10 s^3 - 15 s^4 + 6 s^5 at s = 1/2).
 SMOOTHSTEP5_PEAK = 15.0 / 8.0
 
@@ -94,6 +96,7 @@ class PatternGenerator:
         # The root and every body not in a leg, in topological order (root first).
         self.upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
         self.leg_terms = LinkTerms(self.model, self.legs)
+        self._rigid_cache = {}
         self.upper_terms = LinkTerms(self.model, self.upper[1:])
         lt = self.leg_terms
         names = [self.model.bodies[b].name for b in lt.order]
@@ -149,7 +152,7 @@ class PatternGenerator:
         q[:, UPPER_COLUMNS], upper_wave, upper_goal = self._upper_body(
             t, connection, upper_body_target, upper_body_motion)
         clock.lap("initial_motion")
-        root_xy, _ = self._initial_xy(t, connection, zmp_des, root_rot)
+        root_xy = self._initial_xy(t, connection, zmp_des, root_rot)
         # From rest the centre of mass can only start moving if the ZMP first steps the other
         # way. During the first double support from standing the desired ZMP is therefore not
         # prescribed near its start: it fades from wherever the motion puts it (inside the
@@ -167,7 +170,8 @@ class PatternGenerator:
         # the last one), whose ZMP equations ask for exactly that; and, since the planned
         # ZMP alone does not let the pendulum come to rest from any state, the final desired
         # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
-        # solved with the correction, along the stop's last ZMP transfer.
+        # solved with the correction, during the rest after the stop's last ZMP transfer: to
+        # where the COM comes to rest (the walk before it is left as planned).
         hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
         # Past the finite-difference stencils every held sample is the same static pose: the
         # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
@@ -178,10 +182,13 @@ class PatternGenerator:
 
         ne = n + hold
         last = tl.phases[-1]
-        ramp = np.zeros((ne, 1))
+        rest = np.zeros((ne, 1))  # the profile of the shift: 0 -> 1 over the final rest
         if hold and last.kind == "double" and last.ramp_end is not None:
+            # Over the rest after the last transfer, and at least as long as a transfer (after
+            # long steps the stop's single support leaves almost no rest).
+            begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
             te = dt * np.arange(ne)
-            ramp[:, 0] = smoothstep5((te - last.ramp_start) / (last.ramp_end - last.ramp_start))
+            rest[:, 0] = smoothstep5((te - begin) / (t[-1] - begin))
         shift = np.zeros((1, 2))
         root_rot_e, q_e = held(root_rot), held(q)
         soles_e = {s: held(soles[s]) for s in soles}
@@ -208,18 +215,25 @@ class PatternGenerator:
             q_e[:, LEG_COLUMNS["l"]], q_e[:, LEG_COLUMNS["r"]] = res.q[:ne], res.q[ne:]
             ik_ok = res.ok[:ne] & res.ok[ne:]
             clock.lap("ik")
-            zmp_e, k, alpha = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache,
-                                        clock)
-            zmp_des_e = (1.0 - free_e) * (zmp_plan_e + ramp @ shift) + free_e * zmp_e
+            zmp_e, terms = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache, clock)
+            zmp_des_e = (1.0 - free_e) * (zmp_plan_e + rest @ shift) + free_e * zmp_e
             e = zmp_des_e - zmp_e
-            errors.append(float((weight * np.linalg.norm(e, axis=1)).sum() / weight.sum()))
+            errors.append(float(np.linalg.norm(e[:n], axis=1).mean()))
             stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
-            if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled:
+            # A plan the legs cannot follow (no IK solution) can leave non-finite values:
+            # stop, the validation refuses the result.
+            broken = not np.isfinite(errors[-1])
+            if (errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled
+                    or broken):
+                per_iteration.append(clock.lap("eq1") - start)
+                break
+            k, alpha = self._sensitivity(*terms)
+            if not (np.isfinite(k).all() and np.isfinite(alpha).all()):
                 per_iteration.append(clock.lap("eq1") - start)
                 break
             clock.lap("eq1")
             if hold:
-                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=ramp, alpha=alpha,
+                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=rest, alpha=alpha,
                                             weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
@@ -340,6 +354,26 @@ class PatternGenerator:
         I_c = sum R_i0 I_i R_i0^T (the points' own motion is in S and T). The same numbers
         as the general path, up to rounding."""
         dt = self.cfg.dt
+        key = (q0[UPPER_COLUMNS].tobytes(),
+               tuple((p.body, np.asarray(p.offset, float).tobytes(), p.mass)
+                     for p in point_masses))
+        if key not in self._rigid_cache:
+            if len(self._rigid_cache) >= RIGID_CACHE_SIZE:
+                self._rigid_cache.clear()
+            self._rigid_cache[key] = self._rigid_constants(q0, point_masses)
+        mass, s0, j, inertia = self._rigid_cache[key]
+        s = np.einsum("imn,m->in", rot, s0)
+        rdd = second_derivative_last(rot, dt)
+        jr = np.einsum("bd,cdn->bcn", j, rot)                             # J R^T
+        a = np.einsum("abn,bcn->acn", rdd, jr)                            # R'' J R^T
+        t = np.stack([a[2, 0] - a[0, 2], a[2, 1] - a[1, 2]])
+        hdot = first_derivative_last(rigid_spin(rot, inertia, w_root), dt)
+        return UpperBody(mass, s, np.einsum("imn,m->in", rdd, s0), t, hdot)
+
+    def _rigid_constants(self, q0, point_masses):
+        """(mass, sum m c0 (3,), J (3, 3), I_c (3, 3)) of the rigid upper body in the root
+        frame for the joint angles q0 (36,) (_rigid_upper_body; cached per posture, since
+        online the arm posture seldom changes)."""
         one = np.zeros((3, 1))
         qt = q0[:, None]
         pos, prot, com, _ = self.upper_terms.evaluate(one, np.eye(3)[:, :, None], one, qt,
@@ -359,17 +393,11 @@ class PatternGenerator:
         m = np.concatenate(masses)
         s0 = (m[:, None] * c0).sum(0)
         j = (m[:, None, None] * c0[:, :, None] * c0[:, None, :]).sum(0)
-        s = np.einsum("imn,m->in", rot, s0)
-        rdd = second_derivative_last(rot, dt)
-        jr = np.einsum("bd,cdn->bcn", j, rot)                             # J R^T
-        a = np.einsum("abn,bcn->acn", rdd, jr)                            # R'' J R^T
-        t = np.stack([a[2, 0] - a[0, 2], a[2, 1] - a[1, 2]])
-        hdot = first_derivative_last(rigid_spin(rot, inertia, w_root), dt)
-        return UpperBody(float(m.sum()), s, np.einsum("imn,m->in", rdd, s0), t, hdot)
+        return float(m.sum()), s0, j, inertia
 
     def _zmp(self, root_pos, rot, w_root, q, point_masses, upper, clock=None):
-        """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot: the legs'
-        links (and point masses carried on them) one by one, the rest through ``upper``."""
+        """Multibody ZMP (N, 2) of the whole robot: the legs' links (and point masses carried
+        on them) one by one, the rest through ``upper``; and what _sensitivity needs."""
         dt = self.cfg.dt
         p = np.ascontiguousarray(root_pos.T)
         qt = np.ascontiguousarray(q.T)
@@ -399,20 +427,27 @@ class PatternGenerator:
                        + upper.mass * (gz * p[j] - p[2] * pdd[j]) + gz * s[j] + p[j] * sdd[2]
                        - p[2] * sdd[j] - pdd[j] * s[2] + upper.t[j])
         zmp = np.stack([(num[0] - hdot[1]) / den, (num[1] + hdot[0]) / den], axis=1)
-        # The sensitivity of this ZMP to a horizontal torso offset x_e (the Newton-like
-        # step): the upper body moves by x_e, a leg link by the share f of it that its COM
-        # height gives between the fixed ankle and the hip (the soles stay where they are),
-        # so the ZMP moves by alpha x_e - k x_e'' with alpha = sum m f (z'' + g) / den and
-        # k = sum m f z / den (Eq. 5 is f = 1 everywhere: alpha = 1).
+        return zmp, (pos, com, fz, mz, gz, den, p, upper, len(m0))
+
+    def _sensitivity(self, pos, com, fz, mz, gz, den, p, upper, n_links):
+        """Eq. 5's coefficients (k (N,), alpha (N,)) for the Newton-like step, from what
+        _zmp computed (its second result).
+
+        The upper body moves by the torso offset x_e, a leg link by the share f of it that
+        its COM height gives between the fixed ankle and the hip (the soles stay where they
+        are), so the ZMP moves by alpha x_e - k x_e'' with alpha = sum m f (z'' + g) / den
+        and k = sum m f z / den (Eq. 5 is f = 1 everywhere: alpha = 1)."""
         z_hip = pos[self._hip_rows, 2]                                  # (2, N)
         z_ankle = pos[self._ankle_rows, 2]
-        f = np.clip((com[:len(m0), 2] - z_ankle[self._leg_side])
-                    / (z_hip - z_ankle)[self._leg_side], 0.0, 1.0) * self._leg_above_ankle
-        if extra:
-            f = np.concatenate([f, np.ones((len(extra), f.shape[1]))])
-        alpha = ((f * fz).sum(0) + upper.mass * gz + sdd[2]) / den
-        k = ((f * mz).sum(0) + upper.mass * p[2] + s[2]) / den
-        return zmp, k, alpha
+        span = (z_hip - z_ankle)[self._leg_side]
+        span = np.where(np.abs(span) > 1e-6, span, 1e-6)       # a leg folded flat: f = 0 or 1
+        f = np.clip((com[:n_links, 2] - z_ankle[self._leg_side]) / span, 0.0, 1.0) \
+            * self._leg_above_ankle
+        if com.shape[0] > n_links:
+            f = np.concatenate([f, np.ones((com.shape[0] - n_links, f.shape[1]))])
+        alpha = ((f * fz).sum(0) + upper.mass * gz + upper.sdd[2]) / den
+        k = ((f * mz).sum(0) + upper.mass * p[2] + upper.s[2]) / den
+        return k, alpha
 
     def _posture(self, t, tl, conn, posture):
         """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw
@@ -516,9 +551,7 @@ class PatternGenerator:
         acc = np.gradient(np.gradient(base, dt, axis=0, edge_order=2), dt, axis=0,
                           edge_order=2)
         rhs = zmp_des - offset - (base - k[:, None] * acc)
-        xy = base + solve_correction(k, rhs, dt, fixed=2)
-        acc = np.gradient(np.gradient(xy, dt, axis=0, edge_order=2), dt, axis=0, edge_order=2)
-        return xy, xy + offset - k[:, None] * acc
+        return base + solve_correction(k, rhs, dt, fixed=2)
 
     def _height(self, t, conn, root_xy, root_rot, soles, sole_rot):
         """Torso height (N,): nominal, kept below the hip-height limit of each leg, blended

@@ -17,6 +17,8 @@ system. ``solve_correction`` solves it for the ZMP error e (desired minus curren
 ``thomas`` is a plain reference implementation used by the tests.
 """
 
+import functools
+
 import numpy as np
 from scipy.linalg import solve_banded, solveh_banded
 
@@ -46,8 +48,29 @@ def thomas(lower, diag, upper, rhs):
     return x
 
 
-def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, alpha=None,
-                     weights=None):
+@functools.lru_cache(maxsize=32)
+def _structure(n, held):
+    """The sparsity of the ``fixed=2`` system for n samples (cached: it depends only on n
+    and held): unknown count m, rows, the u column of each row's 3 entries (x_{i-1}, x_i,
+    x_{i+1}; clipped to 0 where the entry is a fixed zero, see ``valid``), and for each
+    offset d = 0, 1, 2 of the normal equations (row, entry s, entry t, band column) index
+    arrays of the products vals[row, s] * vals[row, t] that land on band row 2 - d."""
+    m = n - 2 - max(int(held), 1)  # free unknowns x_2 .. x_{m+1}; the rest share x_{m+1}
+    rows = np.arange(1, n)
+    col = np.clip(np.arange(n + 1) - 2, -1, m - 1)  # x index -> u column (-1: fixed zero)
+    cols = np.stack([col[rows - 1], col[rows], col[rows + 1]], axis=1)      # (n-1, 3)
+    valid = cols >= 0
+    cols = np.maximum(cols, 0)
+    offset = cols[:, None, :] - cols[:, :, None]                         # t - s
+    r, s_, t_ = np.nonzero(np.ones(offset.shape, bool))
+    bands = []
+    for off in (0, 1, 2):
+        sel = (offset == off).ravel()
+        bands.append((r[sel], s_[sel], t_[sel], cols[r[sel], s_[sel]] + off))
+    return m, rows, cols, valid, tuple(bands)
+
+
+def solve_correction(k, e, dt, fixed=2, held=0, shift=None, alpha=None, weights=None):
     """Torso offset x_e (N, D) [m] for the ZMP error e (N, D) [m] and coefficients k (N,).
 
     ``fixed=2`` only:
@@ -58,8 +81,7 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
     sample is at rest after the end (x_{N-1} = x_{N-2}).
     shift (N, P): also solve for s (P, D), how far the desired ZMP moves along each of
     these profiles (the stop's, see the generator): the equations become
-    x_e - k x_e'' - shift s = e, and shift_penalty (P,) [-] adds penalty * s^2 to the
-    squares. Returns (x_e, s) then.
+    x_e - k x_e'' - shift s = e. Returns (x_e, s) then.
     alpha (N,): the ZMP moves by alpha x_e - k x_e'' (the sensitivity of the multibody ZMP,
     see the generator); default 1 (Eq. 5).
     weights (N,): weight of each sample's equation in the least squares (default 1; a
@@ -83,26 +105,17 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
     # Rows: the ZMP equations of samples 1 .. n-1, three entries each (x_{i-1}, x_i,
     # x_{i+1}); the normal equations A^T A u = A^T e are assembled from those entries with
     # bincount (pentadiagonal: entries of one row are at most 2 columns apart).
-    m = n - 2 - max(int(held), 1)  # free unknowns x_2 .. x_{m+1}; the rest share x_{m+1}
-    rows = np.arange(1, n)
-    col = np.clip(np.arange(n + 1) - 2, -1, m - 1)  # x index -> u column (-1: fixed zero)
-    cols = np.stack([col[rows - 1], col[rows], col[rows + 1]], axis=1)      # (n-1, 3)
-    vals = np.stack([a[rows], b[rows], c[rows]], axis=1)
-    vals = np.where(cols >= 0, vals, 0.0)
+    m, rows, cols, valid, bands = _structure(n, int(held))
+    vals = np.where(valid, np.stack([a[rows], b[rows], c[rows]], axis=1), 0.0)
     e_rows = e[rows]
     if weights is not None:
         root_w = np.sqrt(np.asarray(weights, float)[rows])
         vals = vals * root_w[:, None]
         e_rows = e_rows * root_w[:, None]
-    cols = np.maximum(cols, 0)
     ab = np.zeros((3, m))
-    offset = cols[:, None, :] - cols[:, :, None]                 # (n-1, 3, 3): t - s
-    prod = vals[:, :, None] * vals[:, None, :]
-    first = np.broadcast_to(cols[:, :, None], offset.shape)
-    for off in (0, 1, 2):
+    for off, (r, s_, t_, j) in enumerate(bands):
         # (A^T A)[j, j + off] lives at ab[2 - off, j + off] (upper form).
-        sel = offset == off
-        ab[2 - off] += np.bincount(first[sel] + off, prod[sel], minlength=m)[:m]
+        ab[2 - off] = np.bincount(j, vals[r, s_] * vals[r, t_], minlength=m)[:m]
     rhs = np.stack([np.bincount(cols.ravel(), (vals * e_rows[:, j][:, None]).ravel(),
                                 minlength=m) for j in range(e.shape[1])], axis=1)
     if shift is None:
@@ -121,8 +134,6 @@ def solve_correction(k, e, dt, fixed=2, held=0, shift=None, shift_penalty=None, 
         def a_times(u):
             return np.einsum("rc,rcd->rd", vals, u[cols])               # A u, (n-1, D)
         schur = rho.T @ (rho - a_times(z2))
-        if shift_penalty is not None:
-            schur = schur + np.diag(np.broadcast_to(shift_penalty, rho.shape[1:]))
         s_shift = np.linalg.solve(schur, rho.T @ (a_times(z1) - e_rows))    # (P, D)
         u = z1 + z2 @ s_shift
     x[2:2 + m] = u

@@ -83,3 +83,47 @@ def test_consistent_error_is_corrected_exactly():
 def test_bad_boundary_mode():
     with pytest.raises(ValueError):
         solve_correction(np.ones(10), np.zeros((10, 2)), 0.005, fixed=3)
+
+
+def _dense_system(k, alpha, dt, held, shift, weights):
+    """The fixed=2 least-squares system written out densely: unknowns x_2 .. x_{n-1-held}
+    (the held samples share the last), then the shift amplitudes."""
+    n = k.shape[0]
+    m = n - 2 - max(held, 1)
+    a = -k / dt ** 2
+    b = alpha - 2 * a
+    cols = m + (0 if shift is None else shift.shape[1])
+    A = np.zeros((n - 1, cols))
+    for r, i in enumerate(range(1, n)):
+        for coef, j in ((a[i], i - 1), (b[i], i), (a[i], i + 1)):
+            if j >= 2:
+                A[r, min(j - 2, m - 1)] += coef
+        if shift is not None:
+            A[r, m:] = -shift[i]
+    w = np.sqrt(weights[1:])[:, None]
+    return A * w, w, m
+
+
+@pytest.mark.parametrize("held", [0, 4])
+def test_held_shift_sensitivity_and_weights_are_the_weighted_least_squares(held):
+    rng = np.random.default_rng(8)
+    n = 120
+    k = rng.uniform(0.03, 0.06, n)
+    alpha = rng.uniform(0.8, 0.9, n)
+    e = rng.normal(0.0, 0.01, (n, 2))
+    weights = np.ones(n)
+    weights[-1] = 30.0
+    shift = None
+    if held:
+        shift = np.clip((np.arange(n) - 80) / 20.0, 0.0, 1.0)[:, None]
+    out = solve_correction(k, e, 0.005, 2, held=held, shift=shift, alpha=alpha,
+                           weights=weights)
+    A, w, m = _dense_system(k, alpha, 0.005, held, shift, weights)
+    ref = np.linalg.lstsq(A, e[1:] * w, rcond=None)[0]
+    x = out[0] if held else out
+    np.testing.assert_allclose(x[2:2 + m], ref[:m], atol=1e-9)
+    np.testing.assert_allclose(x[2 + m:], np.broadcast_to(ref[m - 1], x[2 + m:].shape),
+                               atol=1e-9)
+    assert np.all(x[:2] == 0.0)
+    if held:
+        np.testing.assert_allclose(out[1], ref[m:], atol=1e-7)
