@@ -106,7 +106,13 @@ def test_accuracy_smoke_forward():
     # The baseline tracks its own (cart-table) model, so the multibody error is the model's.
     assert r["baseline_cart_table_mean_mm"] < 1.0
     assert r["baseline_ik_ok"] == 1.0 and r["converged"]["ik_ok"] == 1.0
-    assert r["converged"]["mean_mm"] < r["first_iteration"]["mean_mm"] \
+    # (One Newton-like correction can already be the converged result.)
+    assert r["converged"]["mean_mm"] <= r["first_iteration"]["mean_mm"] \
         < r["initial_guess"]["mean_mm"]
+    assert r["converged"]["mean_mm"] <= 0.2 and r["converged"]["max_mm"] <= 1.0
+    # The independent recomputation (Pinocchio RNEA) agrees, and the held pose after the
+    # stop keeps the ZMP in place.
+    assert r["rnea_check"]["interior_mean_mm"] <= 0.2 and r["rnea_check"]["interior_max_mm"] <= 1.0
+    assert r["rnea_check"]["held_pose_mm"] <= 2.0
     assert r["converged"]["mean_mm"] < r["baseline"]["mean_mm"] / accuracy.TARGET_RATIO
     assert r["converged"]["max_mm"] < r["baseline"]["max_mm"]
