@@ -15,7 +15,7 @@ No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
 
 import time as _time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.ndimage import minimum_filter1d, uniform_filter1d
@@ -28,9 +28,12 @@ from .gait import build_timeline, desired_zmp, sample_times, sole_trajectories
 from .kinematics import (com_positions, forward_kinematics, frame_positions, leg_bodies,
                          load_robot_model)
 from .leg_ik import LegIK
-from .multibody_zmp import GRAVITY, PointMass, first_derivative, multibody_zmp, spin_momentum
+from .link_terms import (LinkTerms, first_derivative_last, rigid_spin, root_angular_velocity,
+                         second_derivative_last)
+from .multibody_zmp import GRAVITY, PointMass, first_derivative
 from .profiles import piecewise_smooth, smoothstep5, transition
 from .rotations import rpy_to_matrix, yaw_to_matrix
+from .stage_timer import StageTimer
 from .tridiagonal import solve_correction
 from .trajectory import ConnectionState, Trajectory
 
@@ -47,8 +50,32 @@ UPPER_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS])
 #: the shoulder, would need 4.9 rad/s in 1 s against 3 rad/s), and the blend from the
 #: connection state adds a little on top.
 UPPER_BODY_SPEED_SHARE = 0.8
+#: The pose at the end of a trajectory is held (by the trajectory manager) after the stop;
+#: the ZMP error is evaluated over this long a held pose too [s] (held_pose_zmp_error).
+HELD_POSE_DURATION = 0.5
+#: Held samples the iterations evaluate (the second difference's one-sided stencil at the
+#: end spans 4); the last of them is weighted for the rest of HELD_POSE_DURATION.
+HELD_SAMPLES = 4
+#: The iterations also stop when a correction divides the mean ZMP error by less than
+#: 1 / this: the error is then what the boundary conditions leave (after 0.7 s steps, a few
+#: samples at the connection that the executing trajectory's state fixes), which more
+#: iterations cannot remove.
+STALLED_RATIO = 0.8
+#: Upper-body postures whose rigid-body constants are kept (_rigid_upper_body).
+RIGID_CACHE_SIZE = 16
 #: Peak speed of smoothstep5 over its mean (d/ds of 10 s^3 - 15 s^4 + 6 s^5 at s = 1/2).
 SMOOTHSTEP5_PEAK = 15.0 / 8.0
+
+
+@dataclass(frozen=True)
+class UpperBody:
+    """The root's and upper body's part of Eq. 1 (PatternGenerator._upper_body_cache)."""
+
+    mass: float
+    s: np.ndarray
+    sdd: np.ndarray
+    t: np.ndarray
+    hdot: np.ndarray
 
 
 class PatternGenerator:
@@ -68,6 +95,17 @@ class PatternGenerator:
         self.legs = leg_bodies(self.model)
         # The root and every body not in a leg, in topological order (root first).
         self.upper = [i for i in range(len(self.model.bodies)) if i not in set(self.legs)]
+        self.leg_terms = LinkTerms(self.model, self.legs)
+        self._rigid_cache = {}
+        self.upper_terms = LinkTerms(self.model, self.upper[1:])
+        lt = self.leg_terms
+        names = [self.model.bodies[b].name for b in lt.order]
+        self._hip_rows = [lt.slot[self.model.body_index(f"{s}_hip_roll_link")] for s in "lr"]
+        self._ankle_rows = [lt.slot[self.model.body_index(f"{s}_ankle_link")] for s in "lr"]
+        self._leg_side = np.array(["lr".index(n[0]) for n in names])
+        # Links from the ankle down stay with the sole.
+        below = {f"{s}_{n}" for s in "lr" for n in ("ankle_link", "foot_link", "toe_link")}
+        self._leg_above_ankle = np.array([0.0 if n in below else 1.0 for n in names])[:, None]
         # COM of the whole robot relative to base_link in the reset pose (root frame): the
         # offset between the pendulum's mass point and the torso in the first guess.
         q = h7.reset_pose_array()[None]
@@ -93,6 +131,7 @@ class PatternGenerator:
         Returns a Trajectory starting at connection.time.
         """
         t_wall = _time.perf_counter()
+        clock = StageTimer()
         cfg, dt = self.cfg, self.cfg.dt
         posture = np.asarray(torso_posture, float)
         if posture.shape != (3,) or not np.all(np.isfinite(posture)):
@@ -105,13 +144,15 @@ class PatternGenerator:
         zmp_des, support = desired_zmp(tl, t)
         soles = sole_trajectories(tl, connection.feet, t, cfg)
         sole_rot = {s: yaw_to_matrix(soles[s][:, 3]) for s in soles}
+        clock.lap("timeline")
 
         rpy = self._posture(t, tl, connection, posture)
         root_rot = rpy_to_matrix(rpy)
         q = np.zeros((n, len(h7.JOINT_NAMES)))
         q[:, UPPER_COLUMNS], upper_wave, upper_goal = self._upper_body(
             t, connection, upper_body_target, upper_body_motion)
-        root_xy, _ = self._initial_xy(t, connection, zmp_des, root_rot)
+        clock.lap("initial_motion")
+        root_xy = self._initial_xy(t, connection, zmp_des, root_rot)
         # From rest the centre of mass can only start moving if the ZMP first steps the other
         # way. During the first double support from standing the desired ZMP is therefore not
         # prescribed near its start: it fades from wherever the motion puts it (inside the
@@ -122,26 +163,84 @@ class PatternGenerator:
             free = np.where(t < end, 1.0 - smoothstep5(t / end), 0.0)[:, None]
         zmp_plan = zmp_des
         root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
+        clock.lap("initial_torso")
 
+        # The stop ends at rest with the COM above the final desired ZMP. The iterations run
+        # on the grid extended by the pose held after the end (``hold`` samples repeating
+        # the last one), whose ZMP equations ask for exactly that; and, since the planned
+        # ZMP alone does not let the pendulum come to rest from any state, the final desired
+        # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
+        # solved with the correction, during the rest after the stop's last ZMP transfer: to
+        # where the COM comes to rest (the walk before it is left as planned).
+        hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
+        # Past the finite-difference stencils every held sample is the same static pose: the
+        # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
+        hold = min(hold_total, HELD_SAMPLES)
+
+        def held(x):
+            return np.concatenate([x, np.repeat(x[-1:], hold, axis=0)])
+
+        ne = n + hold
+        last = tl.phases[-1]
+        rest = np.zeros((ne, 1))  # the profile of the shift: 0 -> 1 over the final rest
+        if hold and last.kind == "double" and last.ramp_end is not None:
+            # Over the rest after the last transfer, and at least as long as a transfer (after
+            # long steps the stop's single support leaves almost no rest).
+            begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
+            te = dt * np.arange(ne)
+            rest[:, 0] = smoothstep5((te - begin) / (t[-1] - begin))
+        shift = np.zeros((1, 2))
+        root_rot_e, q_e = held(root_rot), held(q)
+        soles_e = {s: held(soles[s]) for s in soles}
+        sole_rot_e = {s: held(sole_rot[s]) for s in sole_rot}
+        zmp_plan_e, free_e = held(zmp_plan), np.concatenate([free, np.zeros((hold, 1))])
+        weight = np.ones(ne)
+        if hold:
+            weight[-1] = hold_total - hold + 1
         point_masses = tuple(payload)
-        cache = self._upper_body_cache(root_rot, q, point_masses)
+        rot_c = np.ascontiguousarray(root_rot_e.transpose(1, 2, 0))  # (3, 3, N + H)
+        w_root = root_angular_velocity(rot_c, dt)
+        cache = self._upper_body_cache(rot_c, w_root, q_e, point_masses)
+        clock.lap("upper_body_kinematics")
+        per_iteration = []
         errors = []
-        ik_ok = np.ones(n, bool)
         fixed = cfg.boundary_fixed_samples
+        prepared = self.ik["l"].stack_prepared(
+            self.ik["r"], *(self.ik[s].prepare(root_rot_e, soles_e[s][:, :3], sole_rot_e[s])
+                            for s in ("l", "r")))
         for it in range(cfg.max_iterations + 1):
-            root_pos = np.column_stack([root_xy, root_z])
-            ik_ok[:] = True
-            for s in ("l", "r"):
-                res = self.ik[s].solve(root_pos, root_rot, soles[s][:, :3], sole_rot[s])
-                q[:, LEG_COLUMNS[s]] = res.q
-                ik_ok &= res.ok
-            zmp, k = self._zmp(root_pos, root_rot, q, point_masses, cache)
-            zmp_des = (1.0 - free) * zmp_plan + free * zmp
-            e = zmp_des - zmp
-            errors.append(float(np.linalg.norm(e, axis=1).mean()))
-            if errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations:
+            start = clock._last
+            root_pos = np.column_stack([held(root_xy), held(root_z)])
+            res = self.ik["l"].solve_prepared(prepared, np.concatenate([root_pos, root_pos]))
+            q_e[:, LEG_COLUMNS["l"]], q_e[:, LEG_COLUMNS["r"]] = res.q[:ne], res.q[ne:]
+            ik_ok = res.ok[:ne] & res.ok[ne:]
+            clock.lap("ik")
+            zmp_e, terms = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache, clock)
+            zmp_des_e = (1.0 - free_e) * (zmp_plan_e + rest @ shift) + free_e * zmp_e
+            e = zmp_des_e - zmp_e
+            errors.append(float(np.linalg.norm(e[:n], axis=1).mean()))
+            stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
+            # A plan the legs cannot follow (no IK solution) can leave non-finite values:
+            # stop, the validation refuses the result.
+            broken = not np.isfinite(errors[-1])
+            if (errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled
+                    or broken):
+                per_iteration.append(clock.lap("eq1") - start)
                 break
-            root_xy = root_xy + solve_correction(k, e, dt, fixed)
+            k, alpha = self._sensitivity(*terms)
+            if not (np.isfinite(k).all() and np.isfinite(alpha).all()):
+                per_iteration.append(clock.lap("eq1") - start)
+                break
+            clock.lap("eq1")
+            if hold:
+                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=rest, alpha=alpha,
+                                            weights=weight)
+                root_xy = root_xy + x_e[:n]
+                shift = shift + s_e
+            else:
+                root_xy = root_xy + solve_correction(k[:n], e[:n], dt, fixed,
+                                                     alpha=alpha[:n])
+            clock.lap("solve")
             if it == 0:
                 # The first correction moves the torso by centimetres from the first guess the
                 # height limit was computed for: near the end of long steps that left a leg
@@ -149,6 +248,10 @@ class PatternGenerator:
                 # enough; later corrections are millimetres, and a fixed height lets the last
                 # iterations converge on the same model.
                 root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
+                clock.lap("torso_height")
+            per_iteration.append(clock._last - start)
+        q = q_e[:n]
+        zmp, zmp_des, ik_ok = zmp_e[:n], zmp_des_e[:n], ik_ok[:n]
 
         root_pos = np.column_stack([root_xy, root_z])
         traj = Trajectory(
@@ -165,8 +268,35 @@ class PatternGenerator:
             generation_time_s=_time.perf_counter() - t_wall, torso_posture=posture,
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
-            upper_body_wave=upper_wave)
+            upper_body_wave=upper_wave,
+            zmp_held=np.concatenate([zmp_e[n:], np.repeat(zmp_e[-1:], hold_total - hold, 0)]))
+        clock.lap("output")
+        traj.info["stage_cpu_s"] = dict(clock.seconds)
+        traj.info["iteration_cpu_s"] = per_iteration
+        traj.info["final_zmp_shift_m"] = shift[0]
         return traj
+
+    def held_pose_zmp(self, traj, duration=HELD_POSE_DURATION):
+        """Multibody ZMP (N + H, 2) [m] of ``traj`` followed by its last pose held for
+        ``duration`` [s] (H samples), as the trajectory manager holds it after the stop:
+        Eq. 1's central differences then run across the end instead of one-sided ones, so a
+        torso still accelerating at the end shows (its ZMP jumps to the COM projection)."""
+        h = int(round(duration / traj.dt))
+
+        def held(x):
+            return np.concatenate([x, np.repeat(x[-1:], h, axis=0)])
+
+        root_pos, root_rot, q = held(traj.root_pos), held(traj.root_rot), held(traj.q)
+        rot_c = np.ascontiguousarray(root_rot.transpose(1, 2, 0))
+        w_root = root_angular_velocity(rot_c, traj.dt)
+        cache = self._upper_body_cache(rot_c, w_root, q, tuple(traj.payload))
+        return self._zmp(root_pos, rot_c, w_root, q, tuple(traj.payload), cache)[0]
+
+    def held_pose_zmp_error(self, traj, duration=HELD_POSE_DURATION):
+        """|final desired ZMP - multibody ZMP| (H,) [m] over the held pose after ``traj``'s
+        stop (held_pose_zmp)."""
+        zmp = self.held_pose_zmp(traj, duration)[traj.t.size:]
+        return np.linalg.norm(zmp - traj.zmp_desired[-1], axis=1)
 
     def com_of(self, state):
         """Whole-body centre of mass (3,) [m] in odom of a ConnectionState's configuration."""
@@ -177,40 +307,147 @@ class PatternGenerator:
         return (self.masses[:, None] * com).sum(0) / self.masses.sum()
 
     # ----------------------------------------------------------------------------------
-    def _upper_body_cache(self, root_rot, q, point_masses):
-        """COMs relative to the root (N, U, 3) and spin momentum (N, 3) of the bodies that
-        are not legs (plus carried point masses on them): during the iterations they only
-        translate with the root, so they are computed once per generation."""
-        n = q.shape[0]
-        upper = self.upper
-        pos, rot = forward_kinematics(self.model, np.zeros((n, 3)), root_rot, q, upper)
-        com = com_positions(self.model, pos, rot, upper)
-        slot = {b: i for i, b in enumerate(upper)}
-        extra = [pos[:, slot[p.body]] + rot[:, slot[p.body]] @ np.asarray(p.offset)
-                 for p in point_masses if p.body in slot]
-        if extra:
-            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
-        spin = spin_momentum(rot, self.inertias[upper], self.cfg.dt)
-        masses = np.concatenate([self.masses[upper],
-                                 [p.mass for p in point_masses if p.body in slot]])
-        return com, spin, masses
+    def _upper_body_cache(self, rot, w_root, q, point_masses):
+        """What Eq. 1 needs of the root and every body that is not a leg (plus the point
+        masses carried on them): during the iterations they only translate with the root,
+        so their part of Eq. 1 reduces to sums computed once per generation.
 
-    def _zmp(self, root_pos, root_rot, q, point_masses, cache):
-        """Multibody ZMP (N, 2) and Eq. 5 coefficient k (N,) of the whole robot."""
-        up_com, up_spin, up_masses = cache
-        pos, rot = forward_kinematics(self.model, root_pos, root_rot, q, self.legs)
-        com = com_positions(self.model, pos, rot, self.legs)[:, 1:]
-        masses = self.masses[self.legs]
-        slot = {b: i for i, b in enumerate(self.legs)}
-        extra = [pos[:, 1 + slot[p.body]] + rot[:, 1 + slot[p.body]] @ np.asarray(p.offset)
-                 for p in point_masses if p.body in slot]
+        With r_i = p + c_i (p the root position, c_i the offset of body i's COM from it):
+          sum m_i (z_i'' + g) x_i - m_i z_i x_i''
+            = M ((p_z'' + g) p_x - p_z p_x'') + (p_z'' + g) S_x + p_x S_z'' - p_z S_x''
+              - p_x'' S_z + T_x,
+        S = sum m_i c_i, T_x = sum m_i (c_iz'' c_ix - c_iz c_ix'') (likewise for y); the
+        finite differences are linear, so this is exact on the sample grid.
+        Returns UpperBody(mass, S (3, N), S'' (3, N), T (2, N), Hdot (3, N)).
+        """
+        dt = self.cfg.dt
+        n = q.shape[0]
+        if np.all(q[:, UPPER_COLUMNS] == q[:1, UPPER_COLUMNS]):
+            return self._rigid_upper_body(rot, w_root, q[0], point_masses)
+        qt = np.ascontiguousarray(q.T)
+        pos, prot, com, spin = self.upper_terms.evaluate(
+            np.zeros((3, n)), rot, w_root, qt, first_derivative_last(qt, dt))
+        spin = spin + rigid_spin(rot, self.inertias[0], w_root)
+        root_com = np.einsum("imn,m->in", rot, self.model.bodies[0].com)
+        coms = [root_com[None], com]
+        masses = [self.masses[:1], self.upper_terms.masses]
+        for p in point_masses:
+            if p.body in self.upper_terms.slot:
+                r = self.upper_terms.slot[p.body]
+                off = np.asarray(p.offset, float)
+                coms.append((pos[r] + np.einsum("imn,m->in", prot[r], off))[None])
+                masses.append([p.mass])
+        com = np.concatenate(coms)
+        m = np.concatenate(masses)[:, None, None]
+        acc = second_derivative_last(com, dt)
+        s = (m * com).sum(0)
+        t = np.stack([(m[:, 0] * (acc[:, 2] * com[:, j] - com[:, 2] * acc[:, j])).sum(0)
+                      for j in (0, 1)])
+        return UpperBody(float(m.sum()), s, second_derivative_last(s, dt), t,
+                         first_derivative_last(spin, dt))
+
+    def _rigid_upper_body(self, rot, w_root, q0, point_masses):
+        """_upper_body_cache when no upper-body joint moves (fixed arm posture): the upper
+        body is then one rigid body turning with the root, c_i = R c_i0, and its sums are
+        3 x 3 products per sample: S = R sum m_i c_i0, T from J = sum m_i c_i0 c_i0^T
+        (sum m_i c_iz'' c_ix = (R'' J R^T)_zx), the spin R I_c R^T w with
+        I_c = sum R_i0 I_i R_i0^T (the points' own motion is in S and T). The same numbers
+        as the general path, up to rounding."""
+        dt = self.cfg.dt
+        key = (q0[UPPER_COLUMNS].tobytes(),
+               tuple((p.body, np.asarray(p.offset, float).tobytes(), p.mass)
+                     for p in point_masses))
+        if key not in self._rigid_cache:
+            if len(self._rigid_cache) >= RIGID_CACHE_SIZE:
+                self._rigid_cache.clear()
+            self._rigid_cache[key] = self._rigid_constants(q0, point_masses)
+        mass, s0, j, inertia = self._rigid_cache[key]
+        s = np.einsum("imn,m->in", rot, s0)
+        rdd = second_derivative_last(rot, dt)
+        jr = np.einsum("bd,cdn->bcn", j, rot)                             # J R^T
+        a = np.einsum("abn,bcn->acn", rdd, jr)                            # R'' J R^T
+        t = np.stack([a[2, 0] - a[0, 2], a[2, 1] - a[1, 2]])
+        hdot = first_derivative_last(rigid_spin(rot, inertia, w_root), dt)
+        return UpperBody(mass, s, np.einsum("imn,m->in", rdd, s0), t, hdot)
+
+    def _rigid_constants(self, q0, point_masses):
+        """(mass, sum m c0 (3,), J (3, 3), I_c (3, 3)) of the rigid upper body in the root
+        frame for the joint angles q0 (36,) (_rigid_upper_body; cached per posture, since
+        online the arm posture seldom changes)."""
+        one = np.zeros((3, 1))
+        qt = q0[:, None]
+        pos, prot, com, _ = self.upper_terms.evaluate(one, np.eye(3)[:, :, None], one, qt,
+                                                     np.zeros_like(qt))
+        coms = [self.model.bodies[0].com[None], com[:, :, 0]]
+        masses = [self.masses[:1], self.upper_terms.masses]
+        inertia = self.inertias[0].copy()
+        for b in self.upper_terms.order:
+            r = prot[self.upper_terms.slot[b], :, :, 0]
+            inertia += r @ self.inertias[b] @ r.T
+        for p in point_masses:
+            if p.body in self.upper_terms.slot:
+                r = self.upper_terms.slot[p.body]
+                coms.append((pos[r, :, 0] + prot[r, :, :, 0] @ np.asarray(p.offset, float))[None])
+                masses.append([p.mass])
+        c0 = np.concatenate(coms)                                  # (B, 3) root frame
+        m = np.concatenate(masses)
+        s0 = (m[:, None] * c0).sum(0)
+        j = (m[:, None, None] * c0[:, :, None] * c0[:, None, :]).sum(0)
+        return float(m.sum()), s0, j, inertia
+
+    def _zmp(self, root_pos, rot, w_root, q, point_masses, upper, clock=None):
+        """Multibody ZMP (N, 2) of the whole robot: the legs' links (and point masses carried
+        on them) one by one, the rest through ``upper``; and what _sensitivity needs."""
+        dt = self.cfg.dt
+        p = np.ascontiguousarray(root_pos.T)
+        qt = np.ascontiguousarray(q.T)
+        pos, prot, com, spin = self.leg_terms.evaluate(p, rot, w_root, qt,
+                                                       first_derivative_last(qt, dt))
+        m = m0 = self.leg_terms.masses
+        extra = [(pos[r] + np.einsum("imn,m->in", prot[r], np.asarray(pm.offset, float)), pm.mass)
+                 for pm in point_masses
+                 for r in [self.leg_terms.slot.get(pm.body)] if r is not None and r > 0]
         if extra:
-            com = np.concatenate([com, np.stack(extra, axis=1)], axis=1)
-            masses = np.concatenate([masses, [p.mass for p in point_masses if p.body in slot]])
-        spin = up_spin + spin_momentum(rot[:, 1:], self.inertias[self.legs], self.cfg.dt)
-        com = np.concatenate([up_com + root_pos[:, None], com], axis=1)
-        terms = multibody_zmp(com, np.concatenate([up_masses, masses]), spin, self.cfg.dt)
-        return terms.zmp, terms.k
+            com = np.concatenate([com, np.stack([c for c, _ in extra])])
+            m = np.concatenate([m, [mass for _, mass in extra]])
+        if clock is not None:
+            clock.lap("leg_kinematics")
+        acc = second_derivative_last(com, dt)
+        hdot = upper.hdot + first_derivative_last(spin, dt)
+        pdd = second_derivative_last(p, dt)
+        mc = m[:, None]
+        fz = mc * (acc[:, 2] + GRAVITY)                       # (B, N)
+        mz = mc * com[:, 2]
+        gz = pdd[2] + GRAVITY
+        s, sdd = upper.s, upper.sdd
+        den = fz.sum(0) + upper.mass * gz + sdd[2]
+        num = []
+        for j in (0, 1):
+            num.append((fz * com[:, j]).sum(0) - (mz * acc[:, j]).sum(0)
+                       + upper.mass * (gz * p[j] - p[2] * pdd[j]) + gz * s[j] + p[j] * sdd[2]
+                       - p[2] * sdd[j] - pdd[j] * s[2] + upper.t[j])
+        zmp = np.stack([(num[0] - hdot[1]) / den, (num[1] + hdot[0]) / den], axis=1)
+        return zmp, (pos, com, fz, mz, gz, den, p, upper, len(m0))
+
+    def _sensitivity(self, pos, com, fz, mz, gz, den, p, upper, n_links):
+        """Eq. 5's coefficients (k (N,), alpha (N,)) for the Newton-like step, from what
+        _zmp computed (its second result).
+
+        The upper body moves by the torso offset x_e, a leg link by the share f of it that
+        its COM height gives between the fixed ankle and the hip (the soles stay where they
+        are), so the ZMP moves by alpha x_e - k x_e'' with alpha = sum m f (z'' + g) / den
+        and k = sum m f z / den (Eq. 5 is f = 1 everywhere: alpha = 1)."""
+        z_hip = pos[self._hip_rows, 2]                                  # (2, N)
+        z_ankle = pos[self._ankle_rows, 2]
+        span = (z_hip - z_ankle)[self._leg_side]
+        span = np.where(np.abs(span) > 1e-6, span, 1e-6)       # a leg folded flat: f = 0 or 1
+        f = np.clip((com[:n_links, 2] - z_ankle[self._leg_side]) / span, 0.0, 1.0) \
+            * self._leg_above_ankle
+        if com.shape[0] > n_links:
+            f = np.concatenate([f, np.ones((com.shape[0] - n_links, f.shape[1]))])
+        alpha = ((f * fz).sum(0) + upper.mass * gz + upper.sdd[2]) / den
+        k = ((f * mz).sum(0) + upper.mass * p[2] + upper.s[2]) / den
+        return k, alpha
 
     def _posture(self, t, tl, conn, posture):
         """Torso roll, pitch, yaw (N, 3): commanded values at the mid double supports, yaw
@@ -314,9 +551,7 @@ class PatternGenerator:
         acc = np.gradient(np.gradient(base, dt, axis=0, edge_order=2), dt, axis=0,
                           edge_order=2)
         rhs = zmp_des - offset - (base - k[:, None] * acc)
-        xy = base + solve_correction(k, rhs, dt, fixed=2)
-        acc = np.gradient(np.gradient(xy, dt, axis=0, edge_order=2), dt, axis=0, edge_order=2)
-        return xy, xy + offset - k[:, None] * acc
+        return base + solve_correction(k, rhs, dt, fixed=2)
 
     def _height(self, t, conn, root_xy, root_rot, soles, sole_rot):
         """Torso height (N,): nominal, kept below the hip-height limit of each leg, blended
