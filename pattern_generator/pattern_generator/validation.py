@@ -36,7 +36,7 @@ CHECKS = ("malformed", "ik", "finite", "joint_range", "joint_velocity", "self_co
 
 @dataclass(frozen=True)
 class ValidationMargins:
-    """Safety margins of the checks (SI). Defaults documented in config/validation.yaml.
+    """Safety margins of the checks (SI). Defaults documented in config/pattern_generator.yaml.
 
     joint_range_margin [rad]: a joint must stay this far inside [lower, upper].
     joint_velocity_fraction [-]: |qd| must stay below this share of the velocity limit.

@@ -250,9 +250,9 @@ def test_margins_from_dict_and_the_documented_defaults():
     assert m.joint_range_margin == 0.05 and m.joints == ("l_knee_pitch",)
     with pytest.raises(ValueError, match="bogus"):
         ValidationMargins.from_dict({"bogus": 1})
-    path = os.path.join(os.path.dirname(__file__), "..", "config", "validation.yaml")
+    path = os.path.join(os.path.dirname(__file__), "..", "config", "pattern_generator.yaml")
     with open(path) as f:
-        params = yaml.safe_load(f)["pattern_generator_node"]["ros__parameters"]["validation"]
+        params = yaml.safe_load(f)["pattern_generator"]["ros__parameters"]["validation"]
     d = ValidationMargins()
     assert params == {"joint_range_margin": d.joint_range_margin,
                       "joint_velocity_fraction": d.joint_velocity_fraction,
