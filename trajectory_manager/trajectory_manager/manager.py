@@ -133,9 +133,10 @@ class TrajectoryManager:
         self.watchdog.params = params.watchdog
 
     # ---------------------------------------------------------------- inputs
-    def feedback(self, now, now_wall):
-        """A /joint_states arrived at sim time ``now`` / wall time ``now_wall`` [s]."""
-        self.watchdog.feed(now, now_wall)
+    def feedback(self, now, now_wall, sample_time=None):
+        """A /joint_states arrived at sim time ``now`` / wall time ``now_wall`` [s], sampled at
+        sim time ``sample_time`` [s] (its stamp; default ``now``)."""
+        self.watchdog.feed(now, now_wall, sample_time)
 
     def update(self, now, now_wall):
         """Advance to sim time ``now`` [s]; returns the GenerationRequests to publish now."""
