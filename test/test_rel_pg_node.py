@@ -16,7 +16,7 @@ import time
 
 import pytest
 import rclpy
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from footprint_planner.command import Command
 from footprint_planner.footprint import FootPose, Stance
 from footprint_planner.planner import FootprintPlanner
@@ -68,6 +68,9 @@ class Harness:
         n.create_subscription(JointTrajectory, "/walking/joint_trajectory", self._on_traj, rel)
         n.create_subscription(Path, "/walking/root_trajectory", self._on_root, 10)
         n.create_subscription(Path, "/walking/plan_request", self._on_plan_request, 10)
+        self.diags = []
+        n.create_subscription(DiagnosticArray, "/diagnostics",
+                              lambda m: self.diags.extend(m.status), 50)
         self.planner = FootprintPlanner()
         self.command = (0.15, 0.0, 0.0)
         self.mutate = None
@@ -220,6 +223,38 @@ def _logged(h, text, timeout=5.0):
             return True
         h.tick()
     return False
+
+
+def _lengthen(extra):
+    """Every landing ``extra`` [m] further forward per step than planned (too long to walk)."""
+    def mutate(path):
+        for k, ps in enumerate(path.poses):
+            ps.pose.position.x += extra * min(k + 1, len(path.poses) - 1)
+    return mutate
+
+
+def test_rel_pg_a_plan_too_long_to_walk_is_degraded_not_refused(pg):
+    mutate = _lengthen(0.2)
+    pg.diags.clear()
+    level, v, traj = pg.stand_request(mutate=mutate, command=(0.15, 0.0, 0.0))
+    assert level == 0 and v["validation"] == "ok", v
+    assert v["degraded"] in ("command_scaled", "longer_cycle", "posture_deferred"), v
+    assert int(v["attempts"]) >= 2 and v["nominal_failure"] and v["given_up"], v
+    scale = float(v["command_scale"])
+    assert 0.0 < scale < 1.0
+    assert pg.spin_until(lambda: any(st.name == "pattern_generator: degraded"
+                                     for st in pg.diags))
+    (st,) = [st for st in pg.diags if st.name == "pattern_generator: degraded"]
+    assert st.level == DiagnosticStatus.WARN
+    assert "command scaled" in st.message
+    # Visibly milder: the torso ends short of where the lengthened plan would have put it
+    # (0.15 + 0.2 m, then 0.15 + 0.4 m: about 0.5 m forward).
+    key = round(float(v["start_time"]) * 1e6)
+    assert pg.spin_until(lambda: key in pg.roots)
+    end_x = pg.roots[key].poses[-1].pose.position.x
+    assert 0.02 < end_x < 0.5 * scale + 0.2, (end_x, scale)
+    # Fewer points than samples: every 20 ms plus the connection and the end.
+    assert 0.24 < len(traj.points) / (float(v["end_time"]) - float(v["start_time"])) / 200 < 0.27
 
 
 def test_rel_pg_baseline_standing_then_walking(pg):

@@ -33,6 +33,10 @@ pattern_generator:
     footprint_resend_wall: 0.2
     # At most one log line per kind of warning in this period [s].
     log_throttle: 2.0
+    # Spacing of the published JointTrajectory points [s] (the next connection and the end
+    # are always points; the manager samples Hermite splines through them): 20 ms leaves
+    # < 1e-4 rad against the validated 5 ms grid in a 4x smaller message.
+    publish_period: 0.02
     # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and
     # fail validation on purpose. Off in normal use.
     debug_publish_delay: 0.0
@@ -80,6 +84,22 @@ pattern_generator:
       upper_body_move_duration: 1.0
       # Torso posture changes start this long after the connection [s].
       posture_delay: 0.15
+
+    degrade:
+      # Degrade, don't drop: when the commanded plan's trajectory fails validation (or its
+      # generation fails), try milder plans and publish the best valid one marked degraded:
+      # the steps' displacement and turn scaled by bisection, then longer step cycles, then
+      # the torso posture and arm move deferred. false: refuse at once.
+      enabled: true
+      # No new attempt starts this long [s, wall time] after the first (in lockstep the
+      # manager holds simulated time up to 2 s wall for the answer).
+      budget: 0.6
+      # Bisection attempts on the command scale (0.5, then 0.25 or 0.75, ...).
+      bisections: 3
+      # The longer-cycle attempt multiplies the walking steps' cycles by this [-], up to
+      # max_step_cycle [s] (footprint_planner's timing.max_step_cycle).
+      cycle_factor: 1.5
+      max_step_cycle: 2.0
 
     validation:
       # Every joint's range and speed is checked; the leg joints (which the generator computes

@@ -31,6 +31,7 @@ import h7_description as h7
 
 from .config import GeneratorConfig
 from .connection import connection_state
+from .degrade import Attempt, DegradeSettings, relaxed_plan, search
 from .errors import PatternGeneratorError
 from .footprints import Footprint, Step
 from .gait import stopping_step
@@ -91,6 +92,12 @@ class NodeSettings:
     footprint_resend_wall: float = 0.2
     #: At most one log line per kind of warning in this period [s] (wall).
     log_throttle: float = 2.0
+    #: Spacing of the published JointTrajectory points [s] (a multiple of generator.dt; the
+    #: next connection and the end are always points). The manager samples cubic Hermite
+    #: splines through positions and velocities: 20 ms leaves < 1e-4 rad of difference to
+    #: the validated 5 ms grid and a 4x smaller message (a 2 s-cycle plan was 1100 points,
+    #: 640 kB; a large message's lost fragment waits for the next DDS heartbeat, seconds).
+    publish_period: float = 0.02
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
     #: it late), and fail validation on purpose.
     debug_publish_delay: float = 0.0
@@ -166,6 +173,18 @@ def steps_from_plan(footprints, t2, cfg, ds_share):
     return steps
 
 
+def publish_indices(traj, period):
+    """Sample indices of ``traj`` sent on /walking/joint_trajectory: every
+    round(period / dt)-th sample, the next connection time's and the last (so that the
+    splice at the next connection and the final pose are exact samples), (M,) int."""
+    n = traj.t.size
+    every = max(1, int(round(period / traj.dt)))
+    keep = [np.arange(0, n, every), [n - 1]]
+    if traj.next_connection_time is not None:
+        keep.append([traj.index_at(traj.next_connection_time)])
+    return np.unique(np.concatenate(keep)).astype(int)
+
+
 def standing_from_joints(t2, q):
     """Standing ConnectionState at ``t2`` [s] for joint positions ``q`` (36,) [rad] with both
     soles flat on the ground: the root at the origin of odom with yaw 0 and the roll and pitch
@@ -184,12 +203,12 @@ class PatternGeneratorNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self._groups = {"generator": GeneratorConfig, "validation": ValidationMargins,
-                        "": NodeSettings}
+                        "degrade": DegradeSettings, "": NodeSettings}
         for prefix, cls in self._groups.items():
             for f in _scalar_fields(cls):
                 name = f"{prefix}.{f.name}" if prefix else f.name
                 self.declare_parameter(name, getattr(cls(), f.name))
-        self.cfg, self.margins, self.settings = self._build()
+        self.cfg, self.margins, self.degrade, self.settings = self._build()
         self.add_on_set_parameters_callback(self._on_parameters)
         self.gen = PatternGenerator(self.cfg)
         self.trajectories = OrderedDict()     # id -> Trajectory
@@ -250,23 +269,26 @@ class PatternGeneratorNode(Node):
                         raise ValueError(f"{name} must be finite, got {v}")
                 values[f.name] = v
             out.append(cls(**values))
-        cfg, margins, settings = out
+        cfg, margins, degrade, settings = out
+        degrade.validate()
         if not (0.001 <= cfg.dt <= 0.05 and 1 <= cfg.max_iterations <= 50
+                and cfg.dt <= settings.publish_period <= 1.0
                 and 0.0 < settings.double_support_share < 0.6 and settings.history >= 2
                 and settings.max_footprints >= 1
                 and 0.0 < settings.min_step_cycle <= settings.max_step_cycle):
             raise ValueError("out of range: generator.dt in [0.001, 0.05], "
                              "max_iterations in [1, 50], double_support_share in (0, 0.6), "
                              "history >= 2, max_footprints >= 1, "
-                             "0 < min_step_cycle <= max_step_cycle")
-        return cfg, margins, settings
+                             "0 < min_step_cycle <= max_step_cycle, "
+                             "generator.dt <= publish_period <= 1")
+        return cfg, margins, degrade, settings
 
     def _on_parameters(self, params):
         try:
-            cfg, margins, settings = self._build({p.name: p.value for p in params})
+            cfg, margins, degrade, settings = self._build({p.name: p.value for p in params})
         except (ValueError, TypeError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        self.cfg, self.margins, self.settings = cfg, margins, settings
+        self.cfg, self.margins, self.degrade, self.settings = cfg, margins, degrade, settings
         self.gen = PatternGenerator(cfg)
         return SetParametersResult(successful=True)
 
@@ -447,6 +469,7 @@ class PatternGeneratorNode(Node):
             else:
                 self._refuse(t2, "empty_plan")
             return
+        wall_start = time.monotonic()
         try:
             plan = []
             for ps in msg.poses:
@@ -456,36 +479,46 @@ class PatternGeneratorNode(Node):
                 plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
                                        _yaw(ps.pose.orientation)), _seconds(ps.header.stamp)))
             self._check_plan(plan, t2)
-            steps = steps_from_plan(plan, t2, self.cfg, self.settings.double_support_share)
-            kwargs = dict(torso_posture=self.posture, upper_body_target=self.upper_target,
-                          upper_body_motion=preset_motion(self.arm_preset),
-                          payload=self.payload)
-            if standing:
-                traj = generate_from_standing(self.gen, conn, steps, **kwargs)
-            else:
-                traj = self.gen.generate(conn, steps, **kwargs)
         except (PatternGeneratorError, ValueError) as exc:
             self._refuse(t2, "generation_failed", detail=str(exc))
             return
-        wall = time.perf_counter()
-        result = validate(traj, self.margins)
-        validation_time = time.perf_counter() - wall
+        outcome = search(lambda relaxation: self._attempt(conn, standing, plan, t2, relaxation),
+                         self.degrade)
+        best = outcome.best
+        first = outcome.attempts[0]
+        shown = best if best is not None else first
         self.counter += 1
-        traj = replace(traj, trajectory_id=f"{self.counter:06d}")
-        values = self._values(traj, result, validation_time)
-        diag = self._status(DiagnosticStatus.OK if result.ok else DiagnosticStatus.ERROR,
+        if shown.trajectory is None:
+            self._refuse(t2, "generation_failed", detail=first.detail,
+                         attempts=len(outcome.attempts))
+            return
+        traj = replace(shown.trajectory, trajectory_id=f"{self.counter:06d}")
+        values = self._values(traj, shown.result, shown.validation_time)
+        values["compute_wall_s"] = f"{time.monotonic() - wall_start:.6f}"
+        values["attempts"] = len(outcome.attempts)
+        if outcome.degraded:
+            values.update(degraded=best.relaxation.reason, given_up=best.relaxation.given_up(),
+                          command_scale=f"{best.relaxation.scale:.4g}",
+                          cycle_factor=f"{best.relaxation.cycle_factor:.4g}",
+                          nominal_failure=f"{first.failure} {first.detail}".strip())
+        diag = self._status(DiagnosticStatus.OK if best is not None else DiagnosticStatus.ERROR,
                             values, name="pattern_generator: generation")
-        arr = DiagnosticArray(status=[diag])
+        statuses = [diag]
+        if outcome.degraded:
+            st = self._status(DiagnosticStatus.WARN, values, name="pattern_generator: degraded")
+            st.message = f"degraded ({best.relaxation.given_up()}): {values['nominal_failure']}"
+            statuses.append(st)
+            self._warn(f"t2={t2:.3f}: {st.message}", key="degraded")
+        arr = DiagnosticArray(status=statuses)
         arr.header.stamp = self.get_clock().now().to_msg()
         self.pub_diag.publish(arr)
-        failure = None if result.ok else result.failures[0]
-        if self.settings.debug_force_invalid:
-            failure = type("Forced", (), {"check": "forced_by_test", "time": t2, "amount": 0.0,
-                                          "detail": "debug_force_invalid"})()
-        if failure is not None:
-            self._refuse(t2, "validation_failed", check=failure.check,
-                         time=f"{failure.time:.3f}", amount=f"{failure.amount:.6g}",
-                         detail=failure.detail, trajectory_id=traj.trajectory_id)
+        if best is None:
+            failure = first.result.failures[0] if first.failure != "forced_by_test" else None
+            self._refuse(t2, "validation_failed", check=first.failure,
+                         time=f"{failure.time:.3f}" if failure else f"{t2:.3f}",
+                         amount=f"{failure.amount:.6g}" if failure else "0",
+                         detail=first.detail, trajectory_id=traj.trajectory_id,
+                         attempts=len(outcome.attempts))
             return
         self.trajectories[traj.trajectory_id] = traj
         while len(self.trajectories) > self.settings.history:
@@ -501,6 +534,44 @@ class PatternGeneratorNode(Node):
             self.held.append((t2 + self.settings.debug_publish_delay, publish))
         else:
             publish()
+
+    def _attempt(self, conn, standing, plan, t2, relaxation):
+        """Generate and validate ``plan`` [(Footprint, landing time)] made milder by
+        ``relaxation`` (degrade.Relaxation): an Attempt, never raising on a bad plan."""
+        ds = self.settings.double_support_share
+        try:
+            p = relaxed_plan(plan, conn.feet, step_cycles(plan, t2, ds), t2, ds, relaxation,
+                             self.degrade.max_step_cycle)
+            steps = steps_from_plan(p, t2, self.cfg, ds)
+            if relaxation.posture_deferred:
+                # The executing trajectory's posture and arm goal (and its periodic motion).
+                prev = self.trajectories.get(conn.trajectory_id) or \
+                    self.trajectories.get(self.accepted)
+                kwargs = dict(torso_posture=(prev.torso_posture if prev is not None
+                                             else np.zeros(3)),
+                              upper_body_target=conn.upper_body_goal,
+                              upper_body_motion=(None if conn.upper_body_wave is None
+                                                 else preset_motion(self.arm_preset)),
+                              payload=self.payload)
+            else:
+                kwargs = dict(torso_posture=self.posture, upper_body_target=self.upper_target,
+                              upper_body_motion=preset_motion(self.arm_preset),
+                              payload=self.payload)
+            if standing:
+                traj = generate_from_standing(self.gen, conn, steps, **kwargs)
+            else:
+                traj = self.gen.generate(conn, steps, **kwargs)
+        except (PatternGeneratorError, ValueError) as exc:
+            return Attempt(relaxation, failure="generation_failed", detail=str(exc))
+        wall = time.perf_counter()
+        result = validate(traj, self.margins)
+        out = Attempt(relaxation, traj, result)
+        out.validation_time = time.perf_counter() - wall
+        if self.settings.debug_force_invalid:
+            out.failure, out.detail = "forced_by_test", "debug_force_invalid"
+        elif not result.ok:
+            out.failure, out.detail = result.failures[0].check, result.failures[0].detail
+        return out
 
     def _check_plan(self, plan, t2):
         """Raise PatternGeneratorError for a plan the planner cannot have made (too many
@@ -571,7 +642,7 @@ class PatternGeneratorNode(Node):
         jt.header.frame_id = "odom"
         jt.joint_names = list(h7.JOINT_NAMES)
         rel = traj.t - traj.t[0]
-        for k in range(traj.t.size):
+        for k in publish_indices(traj, self.settings.publish_period):
             ns = int(round(rel[k] * 1e9))
             jt.points.append(JointTrajectoryPoint(
                 positions=traj.q[k].tolist(), velocities=traj.qd[k].tolist(),
