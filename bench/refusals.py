@@ -1,21 +1,26 @@
 """Which commands the generator refuses: the soak's random teleop, chained through the planner,
 generator and validation cores step after step as the nodes chain them, without a simulator.
 
-    python bench/refusals.py [--minutes 3] [--seed 11] [--json] [--show 10]
+    python bench/refusals.py [--minutes 3] [--seed 11] [--json] [--show 10] [--no-degrade]
 
 The same seeded scenario as ``bench/soak.py`` (velocities in and beyond the limits, step cycles
 0.7-2.0 s, torso postures clamped as the generator node clamps them, arm presets, payloads).
 Each walking trajectory connects to the last accepted one at its next connection time; a
 refused one leaves the executing trajectory to finish with its stop, and planning resumes from
 standing 0.25 s after its end (the manager asks every 0.25 s while the robot stands). It runs
-about 30 times faster than the soak, so limits can be studied in minutes. Last line with
---json: generated, accepted, refused by first failing check, the ZMP errors of accepted
-trajectories, and the first ``--show`` refusals with their commands.
+about 30 times faster than the soak, so limits can be studied in minutes. Like the node, a
+trajectory that fails validation is degraded (``pattern_generator.degrade``: scaled, longer
+cycle, posture deferred) unless ``--no-degrade`` (the behaviour before degradation; the
+wall-time budget is not applied here, so runs repeat). Last line with --json: generated,
+accepted (nominal), degraded (by what was given up), refused by first failing check of the
+nominal plan, the ZMP errors of accepted trajectories, and the first ``--show`` refusals with
+their commands.
 """
 
 import argparse
 import collections
 import json
+import math
 import os
 import sys
 from dataclasses import replace
@@ -27,10 +32,12 @@ from footprint_planner.footprint import Footprint as PlannedFootprint
 from footprint_planner.footprint import FootPose, Stance
 from footprint_planner.planner import FootprintPlanner
 from pattern_generator.connection import connection_state
+from pattern_generator.errors import PatternGeneratorError
+from pattern_generator.degrade import Attempt, DegradeSettings, relaxed_plan, search
 from pattern_generator.footprints import Footprint
 from pattern_generator.generator import (PatternGenerator, generate_from_standing,
                                          standing_at_end, standing_state)
-from pattern_generator.node import NodeSettings, steps_from_plan
+from pattern_generator.node import NodeSettings, step_cycles, steps_from_plan
 from pattern_generator.upper_body import (UnknownPreset, payload_point_mass, preset_motion,
                                           preset_target)
 from pattern_generator.validation import ValidationMargins, validate
@@ -65,7 +72,8 @@ def stance_of(conn):
 class Chain:
     """Planner -> steps -> generator -> validation, connected as the nodes connect them."""
 
-    def __init__(self):
+    def __init__(self, degrade=True):
+        self.degrade = replace(DegradeSettings(), enabled=degrade, budget=math.inf)
         self.gen = PatternGenerator()
         self.planner = FootprintPlanner()
         self.settings = NodeSettings()
@@ -91,41 +99,70 @@ class Chain:
                     upper_body_target=target, upper_body_motion=preset_motion(self.arms),
                     payload=payload)
 
-    def generate(self, conn, standing, seg):
-        """(trajectory or None for an empty plan, ValidationResult or None)."""
+    def generate(self, conn, standing, seg, previous_traj=None):
+        """(the search's Outcome, or None for an empty plan); ``previous_traj``: the
+        executing trajectory (its posture is kept when the posture is deferred)."""
         p = conn.previous_next_landing
         previous = None if p is None or standing else PlannedFootprint(
             p.side, p.x, p.y, p.yaw, conn.time + 1.0)
         command = Command(seg.vx, seg.vy, seg.wz, seg.step_cycle)
         plan = self.planner.plan(stance_of(conn), command, previous, standing)
         if not plan.footprints:
-            return None, None
+            return None
         fps = [(Footprint(f.side, f.x, f.y, f.yaw), f.landing_time) for f in plan.footprints]
-        steps = steps_from_plan(fps, conn.time, self.gen.cfg, self.settings.double_support_share)
+        ds = self.settings.double_support_share
+        cycles = step_cycles(fps, conn.time, ds)
         kwargs = self.inputs(seg)
-        traj = (generate_from_standing(self.gen, conn, steps, **kwargs) if standing
-                else self.gen.generate(conn, steps, **kwargs))
-        return traj, validate(traj, self.margins)
+
+        def attempt(r):
+            p = relaxed_plan(fps, conn.feet, cycles, conn.time, ds, r,
+                             self.degrade.max_step_cycle)
+            kw = dict(kwargs)
+            if r.posture_deferred:      # as the node defers them
+                kw.update(torso_posture=(previous_traj.torso_posture if previous_traj
+                                         is not None else np.zeros(3)),
+                          upper_body_target=conn.upper_body_goal,
+                          upper_body_motion=(None if conn.upper_body_wave is None
+                                             else kw["upper_body_motion"]))
+            try:
+                steps = steps_from_plan(p, conn.time, self.gen.cfg, ds)
+                traj = (generate_from_standing(self.gen, conn, steps, **kw) if standing
+                        else self.gen.generate(conn, steps, **kw))
+            except (PatternGeneratorError, ValueError) as exc:
+                return Attempt(r, failure="generation_failed", detail=str(exc))
+            res = validate(traj, self.margins)
+            return Attempt(r, traj, res, "" if res.ok else res.failures[0].check,
+                           "" if res.ok else res.failures[0].detail)
+        return search(attempt, self.degrade)
 
 
-def run(minutes, seed, show=10):
+def run(minutes, seed, show=10, degrade=True):
     """The summary dict (see the module docstring)."""
     script = Script(random_scenario(minutes, seed))
-    chain = Chain()
+    chain = Chain(degrade)
     t, end = 1.0, minutes * 60.0
     executing, standing = None, standing_state(1.0)
     counts, refusals, zmp = collections.Counter(), [], []
+    degraded, scales = collections.Counter(), []
+    last = None
     while t < end:
         seg = script.at(t)
         conn = standing if executing is None else connection_state(executing)
-        traj, result = chain.generate(conn, executing is None, seg)
-        if traj is None:                        # zero command while standing
+        outcome = chain.generate(conn, executing is None, seg, executing or last)
+        if outcome is None:                     # zero command while standing
             t += STANDING_PERIOD
             standing = replace(standing, time=t)
             continue
         counts["generated"] += 1
-        if result.ok:
-            counts["accepted"] += 1
+        result = outcome.attempts[0].result
+        if outcome.best is not None:
+            traj = outcome.best.trajectory
+            last = traj
+            if outcome.degraded:
+                degraded[outcome.best.relaxation.reason] += 1
+                scales.append(outcome.best.relaxation.scale)
+            else:
+                counts["accepted"] += 1
             zmp.append((traj.zmp_error.mean(), traj.zmp_error.max()))
             if traj.next_connection_time is not None:
                 executing, t = traj, traj.next_connection_time
@@ -133,11 +170,14 @@ def run(minutes, seed, show=10):
                 t = traj.end_time + STANDING_PERIOD
                 executing, standing = None, standing_at_end(traj, t)
             continue
-        first = result.failures[0]
-        counts[f"refused:{first.check}"] += 1
+        a0 = outcome.attempts[0]
+        first = result.failures[0] if result is not None else None
+        counts[f"refused:{a0.failure}"] += 1
         refusals.append({
-            "t2": round(conn.time, 3), "check": first.check, "detail": first.detail,
-            "after_t2_s": round(first.time - conn.time, 3), "amount": round(float(first.amount), 4),
+            "t2": round(conn.time, 3), "check": a0.failure, "detail": a0.detail,
+            "after_t2_s": round(first.time - conn.time, 3) if first else None,
+            "amount": round(float(first.amount), 4) if first else None,
+            "attempts": len(outcome.attempts),
             "command": [seg.vx, seg.vy, seg.wz, seg.step_cycle], "torso": list(seg.torso),
             "arms": seg.arms, "payload_kg": seg.payload_kg, "from_standing": executing is None})
         if executing is None:                   # refused from standing: ask again later
@@ -147,9 +187,14 @@ def run(minutes, seed, show=10):
             t = executing.end_time + STANDING_PERIOD
             executing, standing = None, standing_at_end(executing, t)
     z = np.array(zmp) * 1e3 if zmp else np.zeros((1, 2))
+    n = max(counts["generated"], 1)
     return {
-        "minutes": minutes, "seed": seed, "generated": counts["generated"],
-        "accepted": counts["accepted"],
+        "minutes": minutes, "seed": seed, "degrade": degrade,
+        "generated": counts["generated"],
+        "accepted": counts["accepted"], "degraded": dict(sorted(degraded.items())),
+        "refusal_rate": sum(v for k, v in counts.items() if k.startswith("refused:")) / n,
+        "degraded_command_scale": {"median": float(np.median(scales)) if scales else None,
+                                   "min": float(min(scales)) if scales else None},
         "refused": {k.split(":", 1)[1]: v for k, v in sorted(counts.items())
                     if k.startswith("refused:")},
         "zmp_error_mean_mm": {"median": float(np.median(z[:, 0])),
@@ -168,8 +213,10 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=11)
     parser.add_argument("--show", type=int, default=10, help="refusals listed")
     parser.add_argument("--json", action="store_true", help="last line: the summary as JSON")
+    parser.add_argument("--no-degrade", action="store_true",
+                        help="refuse on the first invalid trajectory (before degradation)")
     args = parser.parse_args(argv)
-    out = run(args.minutes, args.seed, args.show)
+    out = run(args.minutes, args.seed, args.show, not args.no_degrade)
     if args.json:
         print(json.dumps(out))
     else:

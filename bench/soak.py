@@ -9,9 +9,13 @@ a payload in the right hand on and off, stops and restarts. A fall is what walki
 counts (root more than 0.15 m below standing, tilt over 20 deg, the sim's fall diagnostic)
 or any link but the soles touching the ground (the sim's 'h7_sim_bridge: contacts').
 The last line printed with --json is the summary: sim_minutes, steps, falls,
-updates_accepted, updates_rejected (by reason), trajectories_executed_invalid (accepted
-trajectories whose generator info did not say validation ok), zmp_outside_support_share,
-node_crashes, real_time_factor.
+updates_accepted (degraded ones included), updates_degraded (the accepted updates the
+generator had to make milder, by what it gave up), updates_rejected (by reason),
+updates_accepted_share, generation_delivery_delay_s and generation_request_to_answer_s
+(p50, p99, max wall seconds: request to the answer's arrival at the manager, without and with
+the generator's own compute time), trajectories_executed_invalid (accepted trajectories whose
+generator info did not say validation ok), zmp_outside_support_share, node_crashes,
+real_time_factor.
 
 The module is also the fault-test harness (test/test_rel_faults.py): ``System`` runs a
 scenario with a hook called every loop (kill, stop or restart nodes), ``run`` returns the
@@ -87,6 +91,8 @@ class SoakMonitor(Monitor):
     def __init__(self, scenario):
         super().__init__(scenario)
         self.info_validation = {}     # trajectory_id -> "validation" value of its info
+        self.info_degraded = {}       # trajectory_id -> what its generator gave up (degraded)
+        self.delivery = []            # (delivery delay, request to answer) [s wall]
         self.accepted_ids = []
         self.phases = []              # (sim time, wall time, phase) on every change
         self.contact_events = []      # (sim time, ground links other than feet, self coll.)
@@ -102,6 +108,8 @@ class SoakMonitor(Monitor):
         tid = values.get("trajectory_id")
         if tid and "validation" in values:
             self.info_validation[tid] = values["validation"]
+        if tid and values.get("degraded"):
+            self.info_degraded[tid] = values["degraded"]
 
     def _on_phase(self, msg):
         if not self.phases or self.phases[-1][2] != msg.data:
@@ -120,6 +128,12 @@ class SoakMonitor(Monitor):
                 self.accepted_ids.append(values.get("trajectory_id", ""))
             elif st.name == "h7_sim_bridge: status":
                 self.sim_status = values
+            elif st.name == "trajectory_manager: delivery":
+                try:
+                    self.delivery.append((float(values["delivery_delay_wall_s"]),
+                                          float(values["request_to_answer_wall_s"])))
+                except (KeyError, ValueError):
+                    pass
             elif st.name == "trajectory_manager: watchdog":
                 self.watchdog_events.append((self.now, time.monotonic(), level, st.message))
             if st.name.startswith("trajectory_manager: "):
@@ -243,6 +257,11 @@ class System:
                 f"{ground[0][1]}")
         fell = bool(s.get("fell", True) or ground)
         invalid = [tid for tid in mon.accepted_ids if mon.info_validation.get(tid) != "ok"]
+        degraded = {}
+        for tid in mon.accepted_ids:
+            if tid in mon.info_degraded:
+                degraded[mon.info_degraded[tid]] = degraded.get(mon.info_degraded[tid], 0) + 1
+        answered = s.get("updates_accepted", 0) + sum(s.get("updates_rejected", {}).values())
         inside = s.get("zmp_inside_support_share")
         s.update({
             "sim_minutes": sim / 60.0,
@@ -251,6 +270,11 @@ class System:
             "fell": fell,
             "ground_contacts_other_than_soles": ground,
             "leg_self_collision_events": [(t, c) for t, _, c in mon.contact_events if c],
+            "updates_degraded": dict(sorted(degraded.items())),
+            "updates_accepted_share": (s.get("updates_accepted", 0) / answered
+                                       if answered else None),
+            "generation_delivery_delay_s": _percentiles([d for d, _ in mon.delivery]),
+            "generation_request_to_answer_s": _percentiles([t for _, t in mon.delivery]),
             "trajectories_executed_invalid": len(invalid),
             "invalid_ids": invalid,
             "zmp_outside_support_share": None if inside is None else 1.0 - inside,
@@ -261,6 +285,17 @@ class System:
             "domain_id": self.domain,
         })
         return s
+
+
+def _percentiles(values):
+    """{"p50", "p99", "max", "n"} of ``values`` [s] (None when empty)."""
+    if not values:
+        return {"p50": None, "p99": None, "max": None, "n": 0}
+    v = sorted(values)
+
+    def pct(q):  # nearest rank
+        return v[min(len(v) - 1, max(0, math.ceil(q / 100.0 * len(v)) - 1))]
+    return {"p50": pct(50), "p99": pct(99), "max": v[-1], "n": len(v)}
 
 
 def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print):
@@ -283,7 +318,9 @@ def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print
     return summary
 
 
-SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_rejected",
+SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_degraded",
+             "updates_rejected", "updates_accepted_share", "generation_delivery_delay_s",
+             "generation_request_to_answer_s",
              "trajectories_executed_invalid", "zmp_outside_support_share", "node_crashes",
              "real_time_factor")
 

@@ -189,7 +189,7 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     # --- a valid hand-made trajectory from standing: arm bump, legs standing -------------
     nct, end = t2 + 0.5, t2 + 1.0
     tfs, pos, vel = arm_bump_arrays(t2, 1.0, t2, 0.6, amplitude=0.3)
-    h.send("g1", t2, tfs, pos, vel, nct, end)
+    h.send("g1", t2, tfs, pos, vel, nct, end, extra={"compute_wall_s": "0.010000"})
     zmp = Path(header=Header(stamp=to_stamp(t2), frame_id="odom"))
     for t, y in ((t2, 0.05), (end, -0.05)):  # a desired ZMP moving linearly from y 5 to -5 cm
         ps = PoseStamped(header=Header(stamp=to_stamp(t), frame_id="odom"))
@@ -200,6 +200,15 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     d = h.decisions()[0]
     assert d["reason"] == "accepted" and d["trajectory_id"] == "g1"
     assert float(d["position_jump_rad"]) < 1e-9 and float(d["velocity_jump_rad_s"]) < 1e-9
+    # Its delivery: request to answer (wall) and that minus the generator's compute time.
+    h.wait_for(lambda: [x for x in h.diag if x.name == "trajectory_manager: delivery"],
+               "delivery status of g1")
+    (dv,) = [{kv.key: kv.value for kv in x.values} for x in h.diag
+             if x.name == "trajectory_manager: delivery"]
+    assert dv["trajectory_id"] == "g1" and dv["reason"] == "accepted"
+    total = float(dv["request_to_answer_wall_s"])
+    assert 0.0 < total < WALL_LIMIT and float(dv["compute_wall_s"]) == 0.01
+    assert float(dv["delivery_delay_wall_s"]) == pytest.approx(total - 0.01, abs=2e-6)
 
     # --- the walking request: exactly at t1 = nct - budget, naming g1 ------------------
     h.wait_for(lambda: any(f == "g1" for _, _, f in h.requests), "request continuing g1")

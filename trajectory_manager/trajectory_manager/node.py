@@ -100,6 +100,8 @@ class TrajectoryManagerNode(Node):
         self.manager = TrajectoryManager(self.manager_params)
         self.streamer = ChunkStreamer(self.manager_params.stream)
         self._request_wall = {}  # round(t2 us) -> wall time the request went out
+        self._asked_wall = {}    # the same, kept until the answer is in (delivery delay)
+        self._arrival_wall = {}  # key -> wall time the latest half of an answer arrived
         self.stats = TickStats()
         self._sim_now = None
         self._last_executed = -math.inf
@@ -192,6 +194,8 @@ class TrajectoryManagerNode(Node):
             self._pending_info.clear()
             self._pending_zmp.clear()
             self._dropped.clear()
+            self._asked_wall.clear()
+            self._arrival_wall.clear()
             self._last_executed = self._last_zmp = -math.inf
         self._sim_now = t
         self._update()
@@ -212,7 +216,9 @@ class TrajectoryManagerNode(Node):
             self._publish_stats()
 
     def _on_joint_states(self, msg):
-        self.manager.feedback(self._now(), time.monotonic())
+        stamp = to_sec(msg.header.stamp)
+        self.manager.feedback(self._now(), time.monotonic(),
+                              stamp if math.isfinite(stamp) and stamp > 0.0 else None)
 
     def _on_info(self, msg):
         now = self._now()
@@ -238,6 +244,7 @@ class TrajectoryManagerNode(Node):
             self._reject_unrequested(info.start_time, now, info.trajectory_id)
             return
         self._pending_info[key] = (info, now)
+        self._arrival_wall[key] = time.monotonic()
         self._pair(key)
 
     def _on_trajectory(self, msg):
@@ -256,6 +263,7 @@ class TrajectoryManagerNode(Node):
             self._reject_unrequested(start, now)
             return
         self._pending_traj[key] = (start, data, now)
+        self._arrival_wall[key] = time.monotonic()
         self._pair(key)
 
     def _reject_unrequested(self, start, now, trajectory_id=""):
@@ -299,6 +307,7 @@ class TrajectoryManagerNode(Node):
             self.manager.offer_malformed(exc, start, arrival, info.trajectory_id)
             return
         decision = self.manager.offer(traj, arrival)
+        self._publish_delivery(key, info, decision)
         if decision.accepted:
             self.streamer.rewind(traj.start_time, self._now())
             zmp = self._pending_zmp.pop(key, None)
@@ -307,6 +316,27 @@ class TrajectoryManagerNode(Node):
         else:
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
+
+    def _publish_delivery(self, key, info, decision):
+        """/diagnostics ``trajectory_manager: delivery``: wall time from the generation
+        request to the later half of its answer, the generator's own compute time (its
+        ``compute_wall_s``) and their difference, the delivery delay (DDS, the footprint
+        round trip, queues) [s]."""
+        asked = self._asked_wall.pop(round(info.start_time * 1e6), None)
+        arrived = self._arrival_wall.pop(key, None)
+        if asked is None or arrived is None:
+            return
+        total = arrived - asked
+        compute = _float_or_nan(info.values.get("compute_wall_s"))
+        delivery = total - compute if math.isfinite(compute) else total
+        values = {"start_time": f"{info.start_time:.6f}", "trajectory_id": info.trajectory_id,
+                  "reason": decision.reason.value,
+                  "request_to_answer_wall_s": f"{total:.6f}",
+                  "compute_wall_s": f"{compute:.6f}",
+                  "delivery_delay_wall_s": f"{delivery:.6f}"}
+        self.pub_diag.publish(DiagnosticArray(
+            header=Header(stamp=to_stamp(self._now())),
+            status=[_status(f"{NODE_NAME}: delivery", "OK", "request to answer", values)]))
 
     def _hold_at(self, wall):
         """With wait_for_generation: the earliest t2 of the requests still open and issued
@@ -338,6 +368,9 @@ class TrajectoryManagerNode(Node):
         for key, (start, _, _) in list(self._pending_zmp.items()):
             if now > start + grace:
                 del self._pending_zmp[key]
+        for key in [k for k in self._arrival_wall
+                    if k not in self._pending_traj and k not in self._pending_info]:
+            del self._arrival_wall[key]
         for key, when in list(self._dropped.items()):
             if now > when + grace or now < when - TIME_RESET_THRESHOLD:
                 del self._dropped[key]
@@ -356,6 +389,9 @@ class TrajectoryManagerNode(Node):
             self.manager.feedback(now, wall)
         for req in self.manager.update(now, wall):
             self._request_wall[round(req.t2 * 1e6)] = wall
+            self._asked_wall[round(req.t2 * 1e6)] = wall
+            while len(self._asked_wall) > 64:   # answers that never came
+                del self._asked_wall[next(iter(self._asked_wall))]
             self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
             self.get_logger().info(f"generation request for t2 = {req.t2:.3f} s "
                                    f"(continues {req.connected_to or 'standing'!r})")
