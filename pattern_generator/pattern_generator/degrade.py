@@ -184,9 +184,10 @@ def relaxed_plan(plan, feet, cycles, t2, ds_share, relaxation, max_step_cycle):
     return out
 
 
-def search(attempt, settings=DegradeSettings(), clock=time.monotonic):
+def search(attempt, settings=DegradeSettings(), clock=time.monotonic, too_late=None):
     """Try the nominal plan, then milder ones (module docstring) while ``clock()`` is within
-    ``settings.budget`` of the start; ``attempt(Relaxation) -> Attempt``. Returns an Outcome
+    ``settings.budget`` of the start and ``too_late()`` (default: never) is false, for example
+    once simulated time has reached t2; ``attempt(Relaxation) -> Attempt``. Returns an Outcome
     whose ``best`` is the nominal attempt if valid, else the valid attempt of the mildest
     relaxation found, else None."""
     start = clock()
@@ -196,7 +197,7 @@ def search(attempt, settings=DegradeSettings(), clock=time.monotonic):
         return out
 
     def within_budget():
-        return clock() - start < settings.budget
+        return clock() - start < settings.budget and not (too_late is not None and too_late())
 
     def run(relaxation):
         a = attempt(relaxation)

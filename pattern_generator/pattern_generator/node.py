@@ -482,8 +482,10 @@ class PatternGeneratorNode(Node):
         except (PatternGeneratorError, ValueError) as exc:
             self._refuse(t2, "generation_failed", detail=str(exc))
             return
+        # No milder attempt once simulated time reached t2: the answer would be late (in
+        # lockstep the manager holds simulated time before t2 while it waits).
         outcome = search(lambda relaxation: self._attempt(conn, standing, plan, t2, relaxation),
-                         self.degrade)
+                         self.degrade, too_late=lambda: self._now() >= t2)
         best = outcome.best
         first = outcome.attempts[0]
         shown = best if best is not None else first

@@ -150,6 +150,12 @@ def test_search_starts_no_attempt_after_the_budget():
     assert out.best.relaxation.scale == 0.5 and len(tried) == 3
 
 
+def test_search_stops_when_too_late():
+    attempt, tried = _attempts(lambda r: False)
+    out = search(attempt, DegradeSettings(budget=60.0), too_late=lambda: len(tried) >= 2)
+    assert len(tried) == 2 and out.best is None
+
+
 def test_a_step_too_fast_to_walk_comes_back_shorter_and_valid():
     # 0.3 m steps at a 0.7 s cycle from standing: the knee is 1.9 rad/s too fast.
     g, st = PatternGenerator(), standing_state()
