@@ -355,6 +355,22 @@ def test_rel_pg_empty_plan_while_walking_is_refused_and_while_standing_is_nothin
     pg.now = float(v["end_time"])
 
 
+def test_rel_pg_a_request_at_a_stops_end_continues_nothing(pg):
+    # The manager asks for the next trajectory at a stop's end naming the stop; it executes
+    # nothing there (the stop has ended), so the answer must continue "" to be accepted.
+    level, v, _ = pg.stand_request(command=(0.1, 0.0, 0.0))
+    nct = float(v["next_connection_time"])
+    pg.now = nct - 0.25
+    level, stop, _ = pg.ask(nct, frame_id=v["trajectory_id"], command=(0.0, 0.0, 0.0))
+    assert level == 0 and stop["connected_to"] == v["trajectory_id"], stop
+    assert stop["next_connection_time"] == stop["end_time"]          # only the stop
+    end = float(stop["end_time"])
+    pg.now = end - 0.25
+    level, w, _ = pg.ask(end, frame_id=stop["trajectory_id"], command=(0.1, 0.0, 0.0))
+    assert level == 0 and w["connected_to"] == "", w
+    pg.now = float(w["end_time"])
+
+
 def _root_rpy_end(path):
     q = path.poses[-1].pose.orientation
     roll = math.atan2(2 * (q.w * q.x + q.y * q.z), 1 - 2 * (q.x * q.x + q.y * q.y))

@@ -416,9 +416,11 @@ class PatternGeneratorNode(Node):
                     self._refuse(t2, "unknown_trajectory", detail=exec_id)
                     return
                 if traj.next_connection_time is None and t2 >= traj.end_time - 1e-6:
-                    # A stop's next connection is its end, where the robot stands still.
+                    # A stop's next connection is its end, where the robot stands still:
+                    # the manager executes nothing there (its trajectories end at end_time),
+                    # so the answer continues nothing ("", else wrong_connection).
                     standing = True
-                    conn = self._standing_at(t2, traj)
+                    conn = replace(self._standing_at(t2, traj), trajectory_id="")
                 else:
                     conn = connection_state(traj, t2)
         except (ValueError, PatternGeneratorError) as exc:
