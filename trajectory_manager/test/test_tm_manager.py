@@ -49,6 +49,17 @@ def test_standing_start_holds_reset_pose_and_requests_now_plus_budget():
     assert sim.mgr.phase is Phase.STANDING
 
 
+def test_no_request_while_no_generator_is_present_so_none_goes_missing():
+    mgr = TrajectoryManager()
+    for k in range(600):                          # 0.6 s without a generator
+        t = k * TICK
+        mgr.feedback(t, t)
+        assert mgr.update(t, t, generator_present=False) == []
+    assert not [e for e in mgr.drain_events() if e.kind == "missing"]
+    (req,) = mgr.update(0.6, 0.6, generator_present=True)   # then at once
+    assert req.t2 == pytest.approx(0.85) and req.connected_to == ""
+
+
 def test_accepted_trajectory_takes_over_exactly_at_t2():
     sim = Sim()
     req = _first_request(sim)

@@ -138,8 +138,11 @@ class TrajectoryManager:
         sim time ``sample_time`` [s] (its stamp; default ``now``)."""
         self.watchdog.feed(now, now_wall, sample_time)
 
-    def update(self, now, now_wall):
-        """Advance to sim time ``now`` [s]; returns the GenerationRequests to publish now."""
+    def update(self, now, now_wall, generator_present=True):
+        """Advance to sim time ``now`` [s]; returns the GenerationRequests to publish now.
+
+        generator_present: False while no generator can hear a request (none is discovered):
+        no request is issued then, so none expires unanswered as ``missing``."""
         self._now = float(now)
         state = self.watchdog.check(now, now_wall)
         if state.ok != self._feedback_ok:
@@ -159,7 +162,7 @@ class TrajectoryManager:
             del self._starts[:i]
         requests = []
         req = self.scheduler.due(now, self._chain[-1] if self._chain else None,
-                                 self._feedback_ok)
+                                 self._feedback_ok and generator_present)
         if req is not None:
             requests.append(req)
         executing = self.executing_at(now)

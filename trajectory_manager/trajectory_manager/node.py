@@ -129,8 +129,8 @@ class TrajectoryManagerNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
         g = self._guard
         self.create_subscription(ClockMsg, "/clock", g(self._on_clock), clock_qos)
-        self.create_subscription(JointTrajectory, "/walking/joint_trajectory",
-                                 g(self._on_trajectory), reliable)
+        self._sub_traj = self.create_subscription(JointTrajectory, "/walking/joint_trajectory",
+                                                  g(self._on_trajectory), reliable)
         self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", g(self._on_info),
                                  reliable)
         self.create_subscription(Path, "/walking/desired_zmp", g(self._on_zmp), reliable)
@@ -387,7 +387,11 @@ class TrajectoryManagerNode(Node):
             # feedback_timeout_wall (a slow or dead generator) tripped safe_stop, which then
             # dropped the answer the hold was waiting for.
             self.manager.feedback(now, wall)
-        for req in self.manager.update(now, wall):
+        # A request is only worth sending once a generator hears it and can answer (at
+        # start-up the first ones went out before discovery and expired as ``missing``).
+        present = (self.pub_request.get_subscription_count() > 0
+                   and self._sub_traj.get_publisher_count() > 0)
+        for req in self.manager.update(now, wall, present):
             self._request_wall[round(req.t2 * 1e6)] = wall
             self._asked_wall[round(req.t2 * 1e6)] = wall
             while len(self._asked_wall) > 64:   # answers that never came
