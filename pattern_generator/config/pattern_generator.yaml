@@ -91,9 +91,10 @@ pattern_generator:
       # the steps' displacement and turn scaled by bisection, then longer step cycles, then
       # the torso posture and arm move deferred. false: refuse at once.
       enabled: true
-      # No new attempt starts this long [s, wall time] after the first (in lockstep the
-      # manager holds simulated time up to 2 s wall for the answer).
-      budget: 0.6
+      # Every attempt must end within this time [s, wall] from the first one's start: one
+      # starts only if, as long as the longest so far, it would (in lockstep the manager
+      # holds simulated time up to 2 s wall from the request for the answer).
+      budget: 1.2
       # Bisection attempts on the command scale (0.5, then 0.25 or 0.75, ...).
       bisections: 3
       # The longer-cycle attempt multiplies the walking steps' cycles by this [-], up to

@@ -38,10 +38,12 @@ class DegradeSettings:
 
     #: false: refuse on the first invalid trajectory (the behaviour before degradation).
     enabled: bool = True
-    #: Wall time from the start of the search after which no new attempt starts [s]. In
-    #: lockstep the manager holds simulated time up to its generation_wait_timeout (2 s wall)
-    #: for the answer; one attempt takes 0.03-0.15 s CPU.
-    budget: float = 0.6
+    #: Wall time from the start of the search within which every attempt must end [s]: an
+    #: attempt starts only if, as long as the longest one so far, it ends within it. In
+    #: lockstep the manager holds simulated time up to its generation_wait_timeout (2 s wall,
+    #: from the request) for the answer; an attempt takes 0.03-0.15 s CPU, and 0.5-0.8 s wall
+    #: on a machine loaded 14x its cores.
+    budget: float = 1.2
     #: Bisection attempts on the command scale (the largest valid scale is within
     #: 2^-bisections of the largest valid one on the tried grid).
     bisections: int = 3
@@ -192,15 +194,19 @@ def search(attempt, settings=DegradeSettings(), clock=time.monotonic, too_late=N
     relaxation found, else None."""
     start = clock()
     first = attempt(Relaxation())
+    longest = [clock() - start]
     out = Outcome(first if first.ok else None, [first])
     if first.ok or not settings.enabled:
         return out
 
     def within_budget():
-        return clock() - start < settings.budget and not (too_late is not None and too_late())
+        return (clock() - start + longest[0] <= settings.budget
+                and not (too_late is not None and too_late()))
 
     def run(relaxation):
+        t0 = clock()
         a = attempt(relaxation)
+        longest[0] = max(longest[0], clock() - t0)
         out.attempts.append(a)
         return a
 

@@ -141,13 +141,13 @@ def test_search_refuses_when_nothing_is_valid_or_disabled():
 def test_search_starts_no_attempt_after_the_budget():
     clock = FakeClock(0.25)
     attempt, tried = _attempts(lambda r: False, clock)
-    out = search(attempt, DegradeSettings(budget=0.6, bisections=3), clock=clock)
-    # Attempts start at 0, 0.25 and 0.5 s; at 0.75 s the budget is spent.
+    out = search(attempt, DegradeSettings(budget=0.8, bisections=3), clock=clock)
+    # 0.25 s per attempt: attempts end at 0.25, 0.5 and 0.75 s; a fourth would end at 1.0 s.
     assert len(tried) == 3 and out.best is None
     clock = FakeClock(0.25)
     attempt, tried = _attempts(lambda r: r.scale <= 0.5, clock)
     out = search(attempt, DegradeSettings(budget=0.6, bisections=3), clock=clock)
-    assert out.best.relaxation.scale == 0.5 and len(tried) == 3
+    assert out.best.relaxation.scale == 0.5 and len(tried) == 2
 
 
 def test_search_stops_when_too_late():
