@@ -131,7 +131,9 @@ class SoakMonitor(Monitor):
             elif st.name == "trajectory_manager: delivery":
                 try:
                     self.delivery.append((float(values["delivery_delay_wall_s"]),
-                                          float(values["request_to_answer_wall_s"])))
+                                          float(values["request_to_answer_wall_s"]),
+                                          float(values.get("request_hop_wall_s", "nan")),
+                                          float(values.get("answer_hop_wall_s", "nan"))))
                 except (KeyError, ValueError):
                     pass
             elif st.name == "trajectory_manager: watchdog":
@@ -273,8 +275,12 @@ class System:
             "updates_degraded": dict(sorted(degraded.items())),
             "updates_accepted_share": (s.get("updates_accepted", 0) / answered
                                        if answered else None),
-            "generation_delivery_delay_s": _percentiles([d for d, _ in mon.delivery]),
-            "generation_request_to_answer_s": _percentiles([t for _, t in mon.delivery]),
+            "generation_delivery_delay_s": _percentiles([d[0] for d in mon.delivery]),
+            "generation_request_to_answer_s": _percentiles([d[1] for d in mon.delivery]),
+            "generation_request_hop_s": _percentiles([d[2] for d in mon.delivery
+                                                      if math.isfinite(d[2])]),
+            "generation_answer_hop_s": _percentiles([d[3] for d in mon.delivery
+                                                     if math.isfinite(d[3])]),
             "trajectories_executed_invalid": len(invalid),
             "invalid_ids": invalid,
             "zmp_outside_support_share": None if inside is None else 1.0 - inside,
@@ -320,7 +326,8 @@ def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print
 
 SOAK_KEYS = ("sim_minutes", "steps", "falls", "updates_accepted", "updates_degraded",
              "updates_rejected", "updates_accepted_share", "generation_delivery_delay_s",
-             "generation_request_to_answer_s",
+             "generation_request_to_answer_s", "generation_request_hop_s",
+             "generation_answer_hop_s",
              "trajectories_executed_invalid", "zmp_outside_support_share", "node_crashes",
              "real_time_factor")
 

@@ -190,7 +190,9 @@ def _set_param(h, name, value):
 def pg(tmp_path_factory):
     log_path = tmp_path_factory.mktemp("rel_pg") / "pattern_generator.log"
     cmd = [sys.executable, "-m", "pattern_generator.node", "--ros-args", "--params-file",
-           _config("pattern_generator", "pattern_generator.yaml"), "-p", "log_throttle:=0.0"]
+           _config("pattern_generator", "pattern_generator.yaml"), "-p", "log_throttle:=0.0",
+           # degradation must not depend on the machine's load here (a wall-time budget)
+           "-p", "degrade.budget:=30.0"]
     log = open(log_path, "wb")
     proc = subprocess.Popen(cmd, env=ros_environment(DOMAIN), stdout=log,
                             stderr=subprocess.STDOUT, start_new_session=True)
@@ -261,6 +263,10 @@ def test_rel_pg_baseline_standing_then_walking(pg):
     level, v, traj = pg.stand_request(command=(0.15, 0.0, 0.0))
     assert level == 0 and v["validation"] == "ok", v
     assert len(traj.joint_names) == 36 and len(traj.points) > 100
+    # Monotonic stamps for the manager's delivery hops, and the compute time between them
+    # (the footprint round trip and the messages' building included).
+    received, published = float(v["request_received_wall"]), float(v["published_wall"])
+    assert 0.0 < float(v["compute_wall_s"]) <= published - received < 30.0
     nct = float(v["next_connection_time"])
     pg.now = nct - 0.25
     level, w, _ = pg.ask(nct, frame_id=v["trajectory_id"])

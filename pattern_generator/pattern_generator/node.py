@@ -499,6 +499,9 @@ class PatternGeneratorNode(Node):
         traj = replace(shown.trajectory, trajectory_id=f"{self.counter:06d}")
         values = self._values(traj, shown.result, shown.validation_time)
         values["compute_wall_s"] = f"{time.monotonic() - wall_start:.6f}"
+        # Monotonic wall clock of this host (shared by all processes on Linux): the manager
+        # splits the request-to-answer time into its hops with it.
+        values["request_received_wall"] = f"{pending.asked:.6f}"
         values["attempts"] = len(outcome.attempts)
         if outcome.degraded:
             values.update(degraded=best.relaxation.reason, given_up=best.relaxation.given_up(),
@@ -533,11 +536,12 @@ class PatternGeneratorNode(Node):
                     break
                 continue
             self.trajectories.pop(oldest)
-        publish = (lambda: self._publish(traj, values))
         if self.settings.debug_publish_delay > 0.0:
-            self.held.append((t2 + self.settings.debug_publish_delay, publish))
+            # (compute_wall_s then excludes the hold: the manager sees it as delivery delay)
+            self.held.append((t2 + self.settings.debug_publish_delay,
+                              lambda: self._publish(traj, values)))
         else:
-            publish()
+            self._publish(traj, values, wall_start)
 
     def _attempt(self, conn, standing, plan, t2, relaxation):
         """Generate and validate ``plan`` [(Footprint, landing time)] made milder by
@@ -639,7 +643,10 @@ class PatternGeneratorNode(Node):
             "payload_kg": f"{sum(p.mass for p in traj.payload):.3f}",
         }
 
-    def _publish(self, traj, values):
+    def _publish(self, traj, values, wall_start=None):
+        """Publish an accepted trajectory: info, points, desired ZMP, root path, footprints.
+        ``wall_start``: monotonic time [s] its footprints came in (compute_wall_s then counts
+        up to the info's publication, message building included)."""
         stamp = _stamp(traj.start_time)
         jt = JointTrajectory()
         jt.header.stamp = stamp
@@ -651,6 +658,10 @@ class PatternGeneratorNode(Node):
             jt.points.append(JointTrajectoryPoint(
                 positions=traj.q[k].tolist(), velocities=traj.qd[k].tolist(),
                 time_from_start=Duration(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)))
+        now = time.monotonic()
+        if wall_start is not None:
+            values["compute_wall_s"] = f"{now - wall_start:.6f}"
+        values["published_wall"] = f"{now:.6f}"
         info = self._status(DiagnosticStatus.OK, values)
         info.message = "ok"
         # Info first: the manager pairs the two by start time either way.

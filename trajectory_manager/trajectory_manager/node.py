@@ -329,11 +329,17 @@ class TrajectoryManagerNode(Node):
         total = arrived - asked
         compute = _float_or_nan(info.values.get("compute_wall_s"))
         delivery = total - compute if math.isfinite(compute) else total
+        # The hops, from the generator's monotonic stamps (one host): request out -> in at the
+        # generator, answer out -> in here; the rest is the footprint round trip.
+        received = _float_or_nan(info.values.get("request_received_wall"))
+        published = _float_or_nan(info.values.get("published_wall"))
         values = {"start_time": f"{info.start_time:.6f}", "trajectory_id": info.trajectory_id,
                   "reason": decision.reason.value,
                   "request_to_answer_wall_s": f"{total:.6f}",
                   "compute_wall_s": f"{compute:.6f}",
-                  "delivery_delay_wall_s": f"{delivery:.6f}"}
+                  "delivery_delay_wall_s": f"{delivery:.6f}",
+                  "request_hop_wall_s": f"{received - asked:.6f}",
+                  "answer_hop_wall_s": f"{arrived - published:.6f}"}
         self.pub_diag.publish(DiagnosticArray(
             header=Header(stamp=to_stamp(self._now())),
             status=[_status(f"{NODE_NAME}: delivery", "OK", "request to answer", values)]))
