@@ -24,7 +24,8 @@ STEPS = 7
 
 @pytest.fixture(scope="module")
 def chain():
-    return Chain()
+    # Without degradation: these commands must be walkable as commanded.
+    return Chain(degrade=False)
 
 
 def _walk(chain, seg):
@@ -33,7 +34,8 @@ def _walk(chain, seg):
     for _ in range(STEPS):
         if traj is not None:
             conn = connection_state(traj)
-        traj, result = chain.generate(conn, not results, seg)
+        first = chain.generate(conn, not results, seg, traj).attempts[0]
+        traj, result = first.trajectory, first.result
         results.append((result, traj))
     return results
 

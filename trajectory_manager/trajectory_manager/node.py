@@ -307,7 +307,6 @@ class TrajectoryManagerNode(Node):
             self.manager.offer_malformed(exc, start, arrival, info.trajectory_id)
             return
         decision = self.manager.offer(traj, arrival)
-        self._publish_delivery(key, info, decision)
         if decision.accepted:
             self.streamer.rewind(traj.start_time, self._now())
             zmp = self._pending_zmp.pop(key, None)
@@ -316,6 +315,7 @@ class TrajectoryManagerNode(Node):
         else:
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
+        self._publish_delivery(key, info, decision)   # (a report: after the splice)
 
     def _publish_delivery(self, key, info, decision):
         """/diagnostics ``trajectory_manager: delivery``: wall time from the generation
