@@ -229,8 +229,10 @@ class System:
         is called every loop. Returns False on a wall timeout or a crash."""
         duration = sum(s.duration for s in self.scenario)
         until = duration if until is None else until
+        # A hang guard, not a speed check: lockstep runs at whatever pace the machine allows
+        # (real-time factor 0.08 at load 28 on 2 cores made 6 wall s per sim s too short).
         deadline = time.monotonic() + (wall_timeout if wall_timeout is not None
-                                       else 90.0 + 6.0 * until)
+                                       else 90.0 + 20.0 * until)
         while time.monotonic() < deadline:
             rclpy.spin_once(self.mon, timeout_sec=0.02)
             if self.sim0 is None and self.mon.now > 0:
