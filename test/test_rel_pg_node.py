@@ -16,7 +16,7 @@ import time
 
 import pytest
 import rclpy
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from footprint_planner.command import Command
 from footprint_planner.footprint import FootPose, Stance
 from footprint_planner.planner import FootprintPlanner
@@ -68,6 +68,9 @@ class Harness:
         n.create_subscription(JointTrajectory, "/walking/joint_trajectory", self._on_traj, rel)
         n.create_subscription(Path, "/walking/root_trajectory", self._on_root, 10)
         n.create_subscription(Path, "/walking/plan_request", self._on_plan_request, 10)
+        self.diags = []
+        n.create_subscription(DiagnosticArray, "/diagnostics",
+                              lambda m: self.diags.extend(m.status), 50)
         self.planner = FootprintPlanner()
         self.command = (0.15, 0.0, 0.0)
         self.mutate = None
@@ -187,7 +190,9 @@ def _set_param(h, name, value):
 def pg(tmp_path_factory):
     log_path = tmp_path_factory.mktemp("rel_pg") / "pattern_generator.log"
     cmd = [sys.executable, "-m", "pattern_generator.node", "--ros-args", "--params-file",
-           _config("pattern_generator", "pattern_generator.yaml"), "-p", "log_throttle:=0.0"]
+           _config("pattern_generator", "pattern_generator.yaml"), "-p", "log_throttle:=0.0",
+           # degradation must not depend on the machine's load here (a wall-time budget)
+           "-p", "degrade.budget:=30.0"]
     log = open(log_path, "wb")
     proc = subprocess.Popen(cmd, env=ros_environment(DOMAIN), stdout=log,
                             stderr=subprocess.STDOUT, start_new_session=True)
@@ -222,10 +227,46 @@ def _logged(h, text, timeout=5.0):
     return False
 
 
+def _lengthen(extra):
+    """Every landing ``extra`` [m] further forward per step than planned (too long to walk)."""
+    def mutate(path):
+        for k, ps in enumerate(path.poses):
+            ps.pose.position.x += extra * min(k + 1, len(path.poses) - 1)
+    return mutate
+
+
+def test_rel_pg_a_plan_too_long_to_walk_is_degraded_not_refused(pg):
+    mutate = _lengthen(0.2)
+    pg.diags.clear()
+    level, v, traj = pg.stand_request(mutate=mutate, command=(0.15, 0.0, 0.0))
+    assert level == 0 and v["validation"] == "ok", v
+    assert v["degraded"] in ("command_scaled", "longer_cycle", "posture_deferred"), v
+    assert int(v["attempts"]) >= 2 and v["nominal_failure"] and v["given_up"], v
+    scale = float(v["command_scale"])
+    assert 0.0 < scale < 1.0
+    assert pg.spin_until(lambda: any(st.name == "pattern_generator: degraded"
+                                     for st in pg.diags))
+    (st,) = [st for st in pg.diags if st.name == "pattern_generator: degraded"]
+    assert st.level == DiagnosticStatus.WARN
+    assert "command scaled" in st.message
+    # Visibly milder: the torso ends short of where the lengthened plan would have put it
+    # (0.15 + 0.2 m, then 0.15 + 0.4 m: about 0.5 m forward).
+    key = round(float(v["start_time"]) * 1e6)
+    assert pg.spin_until(lambda: key in pg.roots)
+    end_x = pg.roots[key].poses[-1].pose.position.x
+    assert 0.02 < end_x < 0.5 * scale + 0.2, (end_x, scale)
+    # Fewer points than samples: every 20 ms plus the connection and the end.
+    assert 0.24 < len(traj.points) / (float(v["end_time"]) - float(v["start_time"])) / 200 < 0.27
+
+
 def test_rel_pg_baseline_standing_then_walking(pg):
     level, v, traj = pg.stand_request(command=(0.15, 0.0, 0.0))
     assert level == 0 and v["validation"] == "ok", v
     assert len(traj.joint_names) == 36 and len(traj.points) > 100
+    # Monotonic stamps for the manager's delivery hops, and the compute time between them
+    # (the footprint round trip and the messages' building included).
+    received, published = float(v["request_received_wall"]), float(v["published_wall"])
+    assert 0.0 < float(v["compute_wall_s"]) <= published - received < 30.0
     nct = float(v["next_connection_time"])
     pg.now = nct - 0.25
     level, w, _ = pg.ask(nct, frame_id=v["trajectory_id"])
@@ -318,6 +359,22 @@ def test_rel_pg_empty_plan_while_walking_is_refused_and_while_standing_is_nothin
     level, w, _ = pg.ask(nct, frame_id=v["trajectory_id"], mutate=_empty)
     assert level == 2 and w["reason"] == "empty_plan", w
     pg.now = float(v["end_time"])
+
+
+def test_rel_pg_a_request_at_a_stops_end_continues_nothing(pg):
+    # The manager asks for the next trajectory at a stop's end naming the stop; it executes
+    # nothing there (the stop has ended), so the answer must continue "" to be accepted.
+    level, v, _ = pg.stand_request(command=(0.1, 0.0, 0.0))
+    nct = float(v["next_connection_time"])
+    pg.now = nct - 0.25
+    level, stop, _ = pg.ask(nct, frame_id=v["trajectory_id"], command=(0.0, 0.0, 0.0))
+    assert level == 0 and stop["connected_to"] == v["trajectory_id"], stop
+    assert stop["next_connection_time"] == stop["end_time"]          # only the stop
+    end = float(stop["end_time"])
+    pg.now = end - 0.25
+    level, w, _ = pg.ask(end, frame_id=stop["trajectory_id"], command=(0.1, 0.0, 0.0))
+    assert level == 0 and w["connected_to"] == "", w
+    pg.now = float(w["end_time"])
 
 
 def _root_rpy_end(path):

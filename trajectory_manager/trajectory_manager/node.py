@@ -103,6 +103,8 @@ class TrajectoryManagerNode(Node):
         self.manager = TrajectoryManager(self.manager_params)
         self.streamer = ChunkStreamer(self.manager_params.stream)
         self._request_wall = {}  # round(t2 us) -> wall time the request went out
+        self._asked_wall = {}    # the same, kept until the answer is in (delivery delay)
+        self._arrival_wall = {}  # key -> wall time the latest half of an answer arrived
         self.stats = TickStats()
         self._sim_now = None
         self._last_executed = -math.inf
@@ -134,8 +136,8 @@ class TrajectoryManagerNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", reliable)
         g = self._guard
         self.create_subscription(ClockMsg, "/clock", g(self._on_clock), clock_qos)
-        self.create_subscription(JointTrajectory, "/walking/joint_trajectory",
-                                 g(self._on_trajectory), reliable)
+        self._sub_traj = self.create_subscription(JointTrajectory, "/walking/joint_trajectory",
+                                                  g(self._on_trajectory), reliable)
         self.create_subscription(DiagnosticStatus, "/walking/trajectory_info", g(self._on_info),
                                  reliable)
         self.create_subscription(Path, "/walking/desired_zmp", g(self._on_zmp), reliable)
@@ -202,6 +204,8 @@ class TrajectoryManagerNode(Node):
             self._pending_zmp.clear()
             self._pending_root.clear()
             self._dropped.clear()
+            self._asked_wall.clear()
+            self._arrival_wall.clear()
             self._last_executed = self._last_zmp = -math.inf
         self._sim_now = t
         self._update()
@@ -222,7 +226,9 @@ class TrajectoryManagerNode(Node):
             self._publish_stats()
 
     def _on_joint_states(self, msg):
-        self.manager.feedback(self._now(), time.monotonic())
+        stamp = to_sec(msg.header.stamp)
+        self.manager.feedback(self._now(), time.monotonic(),
+                              stamp if math.isfinite(stamp) and stamp > 0.0 else None)
 
     def _on_imu(self, msg):
         if self.manager.fallen is not None:
@@ -258,6 +264,7 @@ class TrajectoryManagerNode(Node):
             self._reject_unrequested(info.start_time, now, info.trajectory_id)
             return
         self._pending_info[key] = (info, now)
+        self._arrival_wall[key] = time.monotonic()
         self._pair(key)
 
     def _on_trajectory(self, msg):
@@ -276,6 +283,7 @@ class TrajectoryManagerNode(Node):
             self._reject_unrequested(start, now)
             return
         self._pending_traj[key] = (start, data, now)
+        self._arrival_wall[key] = time.monotonic()
         self._pair(key)
 
     def _reject_unrequested(self, start, now, trajectory_id=""):
@@ -345,6 +353,34 @@ class TrajectoryManagerNode(Node):
         else:
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
+        self._publish_delivery(key, info, decision)   # (a report: after the splice)
+
+    def _publish_delivery(self, key, info, decision):
+        """/diagnostics ``trajectory_manager: delivery``: wall time from the generation
+        request to the later half of its answer, the generator's own compute time (its
+        ``compute_wall_s``) and their difference, the delivery delay (DDS, the footprint
+        round trip, queues) [s]."""
+        asked = self._asked_wall.pop(round(info.start_time * 1e6), None)
+        arrived = self._arrival_wall.pop(key, None)
+        if asked is None or arrived is None:
+            return
+        total = arrived - asked
+        compute = _float_or_nan(info.values.get("compute_wall_s"))
+        delivery = total - compute if math.isfinite(compute) else total
+        # The hops, from the generator's monotonic stamps (one host): request out -> in at the
+        # generator, answer out -> in here; the rest is the footprint round trip.
+        received = _float_or_nan(info.values.get("request_received_wall"))
+        published = _float_or_nan(info.values.get("published_wall"))
+        values = {"start_time": f"{info.start_time:.6f}", "trajectory_id": info.trajectory_id,
+                  "reason": decision.reason.value,
+                  "request_to_answer_wall_s": f"{total:.6f}",
+                  "compute_wall_s": f"{compute:.6f}",
+                  "delivery_delay_wall_s": f"{delivery:.6f}",
+                  "request_hop_wall_s": f"{received - asked:.6f}",
+                  "answer_hop_wall_s": f"{arrived - published:.6f}"}
+        self.pub_diag.publish(DiagnosticArray(
+            header=Header(stamp=to_stamp(self._now())),
+            status=[_status(f"{NODE_NAME}: delivery", "OK", "request to answer", values)]))
 
     def _hold_at(self, wall):
         """With wait_for_generation: the earliest t2 of the requests still open and issued
@@ -377,6 +413,9 @@ class TrajectoryManagerNode(Node):
             for key, (start, _, _) in list(pending.items()):
                 if now > start + grace:
                     del pending[key]
+        for key in [k for k in self._arrival_wall
+                    if k not in self._pending_traj and k not in self._pending_info]:
+            del self._arrival_wall[key]
         for key, when in list(self._dropped.items()):
             if now > when + grace or now < when - TIME_RESET_THRESHOLD:
                 del self._dropped[key]
@@ -393,8 +432,15 @@ class TrajectoryManagerNode(Node):
             # feedback_timeout_wall (a slow or dead generator) tripped safe_stop, which then
             # dropped the answer the hold was waiting for.
             self.manager.feedback(now, wall)
-        for req in self.manager.update(now, wall):
+        # A request is only worth sending once a generator hears it and can answer (at
+        # start-up the first ones went out before discovery and expired as ``missing``).
+        present = (self.pub_request.get_subscription_count() > 0
+                   and self._sub_traj.get_publisher_count() > 0)
+        for req in self.manager.update(now, wall, present):
             self._request_wall[round(req.t2 * 1e6)] = wall
+            self._asked_wall[round(req.t2 * 1e6)] = wall
+            while len(self._asked_wall) > 64:   # answers that never came
+                del self._asked_wall[next(iter(self._asked_wall))]
             self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
             self.get_logger().info(f"generation request for t2 = {req.t2:.3f} s "
                                    f"(continues {req.connected_to or 'standing'!r})")
