@@ -1,29 +1,29 @@
 # Gains of the Online Balancer (online_balancer/gains.py; a test checks they equal the code's
-# defaults). The host declares them: the simulated robot's are `balancer.*` of
-# h7_sim_bridge/config/h7_sim_bridge.yaml. SI units.
-online_balancer:
-  ros__parameters:
-    enabled: true            # false: the references pass unchanged (pure playback)
-    # DCM feedback (Englsberger 2015, Caron et al. ICRA 2019)
-    dcm_gain: 2.0            # commanded ZMP = reference ZMP + dcm_gain x DCM error [m/m]
-    dcm_filter_hz: 20.0      # [Hz] first-order low-pass of the CoM velocity error
-    dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)
-    com_height: 0.75         # [m] LIPM height: omega = sqrt(9.81 / com_height)
-    zmp_margin: 0.015        # [m] CoP targets stay this far inside each sole's edges
-    # Foot damping, ankle torque control (Kajita et al. IROS 2010, III-C)
-    damping_gain: 0.02       # [rad/(N m s)] sole rotation rate per N m torque error
-    damping_leak_time: 0.3   # [s] return to the reference of a loaded foot
-    cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
-    damping_limit: 0.2       # [rad] largest sole rotation
-    swing_leak_time: 0.1     # [s] return to the reference of a foot in the air
-    # Foot force difference control (Kajita 2010, III-D), double support
-    force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
-    force_leak_time: 1.0     # [s]
-    force_limit: 0.03        # [m]
-    # Torso attitude control (Kajita 2010, III-E)
-    posture_gain: 4.0        # [1/s] base roll/pitch rate per rad of attitude error
-    posture_deadband: 0.002   # [rad] attitude error ignored
-    posture_leak_time: 1.0   # [s]
-    posture_limit: 0.15      # [rad]
-    contact_force: 25.0      # [N] a sole carrying less is out of contact
-    ik_damping: 0.001        # damping of the leg Jacobian inverse
+# defaults). The balancer is not a node: its host declares these as parameters (the simulated
+# robot's are `balancer.*` of h7_sim_bridge/config/h7_sim_bridge.yaml, checked against this
+# file too; a robot's RT controller would load them from here). SI units.
+gains:
+  enabled: true            # false: the references pass unchanged (pure playback)
+  # DCM feedback (Englsberger 2015, Caron et al. ICRA 2019)
+  dcm_gain: 2.0            # commanded ZMP = reference ZMP + dcm_gain x DCM error [m/m]
+  dcm_filter_hz: 20.0      # [Hz] first-order low-pass of the CoM velocity error
+  dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)
+  com_height: 0.75         # [m] LIPM height: omega = sqrt(9.81 / com_height)
+  zmp_margin: 0.015        # [m] CoP targets stay this far inside each sole's edges
+  # Foot damping, ankle torque control (Kajita et al. IROS 2010, III-C)
+  damping_gain: 0.02       # [rad/(N m s)] sole rotation rate per N m torque error
+  damping_leak_time: 0.3   # [s] return to the reference of a loaded foot
+  cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
+  damping_limit: 0.2       # [rad] largest sole rotation
+  swing_leak_time: 0.1     # [s] return to the reference of a foot in the air
+  # Foot force difference control (Kajita 2010, III-D), double support
+  force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
+  force_leak_time: 1.0     # [s]
+  force_limit: 0.03        # [m]
+  # Torso attitude control (Kajita 2010, III-E)
+  posture_gain: 4.0        # [1/s] base roll/pitch rate per rad of attitude error
+  posture_deadband: 0.002   # [rad] attitude error ignored
+  posture_leak_time: 1.0   # [s]
+  posture_limit: 0.15      # [rad]
+  contact_force: 25.0      # [N] a sole carrying less is out of contact
+  ik_damping: 0.001        # damping of the leg Jacobian inverse

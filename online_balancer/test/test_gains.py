@@ -13,7 +13,7 @@ CONFIG = os.path.join(os.path.dirname(__file__), "..", "config", "online_balance
 
 def test_yaml_documents_exactly_the_code_defaults():
     with open(CONFIG) as f:
-        params = yaml.safe_load(f)["online_balancer"]["ros__parameters"]
+        params = yaml.safe_load(f)["gains"]
     defaults = {f.name: f.default for f in dataclasses.fields(BalancerGains)}
     assert params == defaults
 
