@@ -1,7 +1,7 @@
 """The walking demo (``make demo``): the simulated H7 under scripted teleop, headless.
 
     python -m h7_sim_bridge.walking_demo --out out/demo [--gui] [--no-record] [--short]
-        [--variant walk|upper_body|payload|bottle] [--video]
+        [--variant walk|upper_body|payload|bottle] [--video] [--live [PORT]] [--view]
 
 Starts the sim bridge (lockstep), trajectory manager, pattern generator, footprint planner and
 the MCAP recorder as separate processes on a private ROS_DOMAIN_ID, plays a teleop script on
@@ -17,6 +17,9 @@ plots into the output folder. Variants (scripts):
 - ``bottle``: walking while the right arm swings a 1 kg bottle at 1 Hz (Figure 10).
 
 ``--video`` also writes ``walk.gif``: the recorded walk replayed kinematically (bag_video).
+``--live`` serves the run to the Foxglove app on ``ws://127.0.0.1:8765`` (h7_viewer's Foxglove
+server), ``--view`` shows it in a browser (h7_viewer's meshcat view; its address is printed and
+written to ``view_url.txt``). On a terminal one progress line shows how far the run is.
 """
 
 import argparse
@@ -43,6 +46,7 @@ from h7_description import JOINT_NAMES
 
 from . import upper_body_report as ubr
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from .progress import ProgressLine
 
 #: Standing height drop and tilt that count as a fall (the project's definition) [m, rad].
 FALL_DROP = 0.15
@@ -580,12 +584,29 @@ def upper_body_summary(mon):
     return out
 
 
+def viewer_specs(live_port=None, view=False, out_dir="."):
+    """The h7_viewer nodes: the Foxglove server on ``live_port`` (None: none), the meshcat
+    view (its URL into ``out_dir/view_url.txt``)."""
+    specs = []
+    if live_port is not None:
+        specs.append(NodeSpec("foxglove_server", "h7_viewer.foxglove_node", "h7_viewer",
+                              "foxglove_server.yaml", {"port": int(live_port)}))
+    if view:
+        specs.append(NodeSpec("meshcat_view", "h7_viewer.meshcat_node", "h7_viewer",
+                              "meshcat_view.yaml",
+                              {"url_file": os.path.abspath(os.path.join(out_dir,
+                                                                        "view_url.txt"))}))
+    return specs
+
+
 def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, domain_id=None,
-        extra_params=None, timeout_factor=6.0, log=print, modules=None, video=False):
+        extra_params=None, timeout_factor=6.0, log=print, modules=None, video=False,
+        live_port=None, view=False, progress=None):
     """Run the system through ``scenario``; returns the summary dict (also written to
     ``out_dir/summary.json``). ``modules``: {node name: module} run in place of a node's
     own module (same parameters). ``video`` (needs ``record``): also render the bag to
-    ``out_dir/walk.gif``."""
+    ``out_dir/walk.gif``. ``live_port``, ``view``: start the h7_viewer nodes (viewer_specs).
+    ``progress``: a ProgressLine-like object (default: one on stderr, shown on a TTY)."""
     import h7_description as h7
 
     os.makedirs(out_dir, exist_ok=True)
@@ -606,7 +627,9 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         specs.append(NodeSpec("recorder", "trajectory_manager.recorder_node",
                               "trajectory_manager", "recorder.yaml",
                               {"output": os.path.abspath(bag)}))
+    specs += viewer_specs(live_port, view, out_dir)
     duration = sum(s.duration for s in scenario)
+    progress = progress if progress is not None else ProgressLine("demo", duration)
     group = NodeGroup(specs, domain, os.path.join(out_dir, "logs"))
     rclpy.init()
     mon = Monitor(scenario)
@@ -622,6 +645,8 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
             if sim0 is None and mon.now > 0:
                 sim0 = mon.now
                 wall0 = time.monotonic()
+            if mon.t0 is not None and progress.due():
+                progress.update(mon.script_time, mon.planned_steps(end=mon.now), int(mon.fell))
             if mon.t0 is not None and mon.script_time >= duration:
                 break
             dead = [n for n, a in group.alive().items() if not a]
@@ -635,6 +660,7 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         summary["scenario"] = [s.__dict__ for s in scenario]
         summary["nodes_alive_at_end"] = group.alive()
     finally:
+        progress.close()
         mon.destroy_node()
         rclpy.try_shutdown()
         codes = group.stop()
@@ -670,13 +696,18 @@ def main(argv=None):
                         help="which script (see the module docstring)")
     parser.add_argument("--video", action="store_true",
                         help="also write walk.gif (replay of the bag, PyBullet TinyRenderer)")
+    parser.add_argument("--live", nargs="?", type=int, const=8765, default=None,
+                        metavar="PORT", help="serve the run to Foxglove on ws://127.0.0.1:PORT "
+                        "(default 8765)")
+    parser.add_argument("--view", action="store_true",
+                        help="show the run in a browser (meshcat; the address is printed)")
     args = parser.parse_args(argv)
     scenario, modules = VARIANTS[args.variant]
     if args.short:
         scenario = {"walk": SHORT_SCENARIO, "upper_body": UPPER_BODY_SHORT_SCENARIO}.get(
             args.variant, scenario)
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
-                  modules=modules, video=args.video)
+                  modules=modules, video=args.video, live_port=args.live, view=args.view)
     keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
             "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
             "generation_time_ms_max", "real_time_factor", "video")

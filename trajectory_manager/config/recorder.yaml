@@ -51,3 +51,14 @@ recorder:
     # Chunks are closed and the file flushed at least this often [s] (steady clock): a killed
     # recorder loses at most about this much data.
     flush_period: 0.5
+    # Also write /tf, /tf_static, /robot_description (latched) and /walking/markers, derived
+    # from /joint_states, /odom, /walking/footprints, the ZMPs and the sole wrenches
+    # (trajectory_manager.scene), so that Foxglove or rviz can draw the walking H7.
+    scene: true
+    # /tf at most this often [s, sim time]; 0 = every /joint_states sample.
+    tf_period: 0.02
+    # /walking/markers (footprints, desired and measured ZMP, support polygon) at most this
+    # often [s, sim time].
+    marker_period: 0.04
+    # A sole pressing with more than this vertical force is in the support polygon [N].
+    contact_force: 50.0

@@ -9,6 +9,7 @@ import yaml
 from trajectory_manager.recorder import (
     PROJECT_TOPICS, RecorderConfig, WriterOptions, resolve_output, select_topics)
 from trajectory_manager.recorder_errors import RecorderError
+from trajectory_manager.scene import DERIVED_TOPICS
 
 GRAPH = [
     ("/cmd_vel", ["geometry_msgs/msg/Twist"]),
@@ -27,7 +28,8 @@ def test_default_topics_are_the_interface_contract():
     documented = set()
     for cell in table:
         documented.update(part.strip(" `") for part in cell.split(","))
-    assert set(PROJECT_TOPICS) == documented
+    # The recorder's own derived topics (scene.DERIVED_TOPICS) are documented there too.
+    assert set(PROJECT_TOPICS) | set(DERIVED_TOPICS) == documented
     assert RecorderConfig().topics == PROJECT_TOPICS
 
 
@@ -55,6 +57,10 @@ def test_config_file_matches_the_defaults():
     assert (params["chunk_size"], params["compression"], params["flush_period"]) == (
         w.chunk_size, w.compression, w.flush_period)
     assert params["use_sim_time"] is True
+    sp = d.scene_params
+    assert params["scene"] is d.scene is True
+    assert (params["tf_period"], params["marker_period"], params["contact_force"]) == (
+        sp.tf_period, sp.marker_period, sp.contact_force)
 
 
 def test_output_date_and_no_overwrite(tmp_path):

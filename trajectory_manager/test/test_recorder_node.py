@@ -180,15 +180,22 @@ def test_records_every_message_and_closes_on_sigint(ros, tmp_path):
         fp = got["/walking/footprints"][i].ros_msg
         assert [p.header.frame_id for p in fp.poses] == ["l_sole", "r_sole", "l_sole"]
         assert fp.poses[2].pose.position.x == pytest.approx(0.4 + 0.001 * i)
-    # log time = receive time on the sim clock: within the published clock range
+    # log time = header.stamp where the message has one, else the receive time; publish
+    # time = receive time on the sim clock (within the published clock range)
     for t in TOPICS:
         times = [m.log_time_ns * 1e-9 for m in got[t]]
         assert min(times) >= T0 - DT - 1e-9 and max(times) <= T0 + N * DT
-        assert all(m.publish_time_ns == m.log_time_ns for m in got[t])
+        received = [m.publish_time_ns * 1e-9 for m in got[t]]
+        assert min(received) >= T0 - DT - 1e-9 and max(received) <= T0 + N * DT
+        if hasattr(got[t][0].ros_msg, "header"):
+            assert [m.log_time_ns for m in got[t]] == [
+                m.ros_msg.header.stamp.sec * 10**9 + m.ros_msg.header.stamp.nanosec
+                for m in got[t]]
 
     # rosbags, with the schemas from the bag
     with AnyReader([Path(out)]) as reader:
-        counts = {c.topic: c.msgcount for c in reader.connections}
+        # (the scene's channels are there from the start; without /odom they stay empty)
+        counts = {c.topic: c.msgcount for c in reader.connections if c.msgcount}
         assert counts == {**{t: N for t in TOPICS}, "/clock": N + 1}
         conns = [c for c in reader.connections if c.topic == "/joint_commands"]
         last = None

@@ -10,6 +10,7 @@ packages' ``share/<pkg>/msg/<Name>.msg`` files, found under the prefixes in
 import functools
 import os
 import re
+import struct
 import sys
 
 from .recorder_errors import UnknownMessageType
@@ -25,6 +26,12 @@ PRIMITIVE_TYPES = frozenset(
     )
 )
 _NAME = r"[A-Za-z][A-Za-z0-9_]*"
+
+#: Definitions carried here for message packages that have no PyPI wheel (used only when no
+#: installed ``.msg`` file is found). tf2_msgs/TFMessage is upstream's text (ros2/geometry2).
+BUNDLED_MSG_TEXTS = {
+    ("tf2_msgs", "TFMessage"): "geometry_msgs/TransformStamped[] transforms\n",
+}
 _TYPE_RE = re.compile(rf"^({_NAME})/(?:({_NAME})/)?({_NAME})$")
 
 
@@ -82,9 +89,52 @@ def msg_file(pkg, name):
 
 @functools.lru_cache(maxsize=None)
 def msg_text(pkg, name):
-    """The raw text of ``<pkg>/msg/<name>.msg``."""
-    with open(msg_file(pkg, name), encoding="utf-8") as f:
+    """The raw text of ``<pkg>/msg/<name>.msg`` (installed, else BUNDLED_MSG_TEXTS)."""
+    try:
+        path = msg_file(pkg, name)
+    except UnknownMessageType:
+        if (pkg, name) in BUNDLED_MSG_TEXTS:
+            return BUNDLED_MSG_TEXTS[(pkg, name)]
+        raise
+    with open(path, encoding="utf-8") as f:
         return f.read()
+
+
+@functools.lru_cache(maxsize=None)
+def starts_with_header(type_name):
+    """True if the type's first field is a ``std_msgs/Header`` (its CDR starts with the stamp).
+
+    False for types whose definition is not found.
+    """
+    try:
+        pkg, name = split_type_name(type_name)
+        text = msg_text(pkg, name)
+    except UnknownMessageType:
+        return False
+    for line in text.splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line:
+            continue
+        parts = line.split()
+        if len(parts) >= 2 and "=" in line:
+            continue  # a constant comes before any field and takes no space in the message
+        return parts[0] in ("std_msgs/Header", "Header")
+    return False
+
+
+def header_stamp_ns(data):
+    """``header.stamp`` [ns] of a CDR message that starts with a Header; None if unreadable.
+
+    The CDR stream is a 4-byte encapsulation header (byte 1: 0/2 big-, 1/3 little-endian) and
+    then ``int32 sec``, ``uint32 nanosec``.
+    """
+    if len(data) < 12:
+        return None
+    order = "<" if data[1] in (1, 3) else ">"
+    sec, nanosec = struct.unpack_from(order + "iI", data, 4)
+    if sec < 0 or nanosec >= 1_000_000_000:
+        return None
+    return sec * 1_000_000_000 + nanosec
 
 
 def _base_field_type(token):

@@ -22,6 +22,7 @@ from mcap.writer import CompressionType, Writer
 
 from . import mcap_schema
 from .recorder_errors import BagClosed, RecorderError, UnknownTopic
+from .scene import SceneParams
 
 _log = logging.getLogger(__name__)
 
@@ -80,6 +81,9 @@ class RecorderConfig:
     discovery_period: how often the graph is re-checked for new topics [s].
     queue_depth: subscription history depth [messages]; deep enough for 1 kHz bursts.
     writer: WriterOptions (chunk size, compression, flush period).
+    scene: also write /tf, /tf_static, /robot_description and /walking/markers derived from
+        the recorded topics (trajectory_manager.scene), so that a 3D view can draw the robot.
+    scene_params: SceneParams (tf and marker periods, contact force).
     """
 
     topics: tuple = PROJECT_TOPICS
@@ -89,6 +93,8 @@ class RecorderConfig:
     discovery_period: float = 0.25
     queue_depth: int = 1000
     writer: WriterOptions = WriterOptions()
+    scene: bool = True
+    scene_params: SceneParams = SceneParams()
 
     def __post_init__(self):
         if not self.discovery_period > 0:
@@ -173,6 +179,16 @@ def offered_qos_yaml(profiles):
     """The ``offered_qos_profiles`` channel metadata: a YAML list of QosProfile dicts."""
     return yaml.safe_dump([p.to_dict() for p in profiles], sort_keys=False,
                           default_flow_style=False)
+
+
+def log_time_ns(type_name, data, receive_ns):
+    """The log time of a received message: its ``header.stamp`` [ns] when the type starts with
+    a Header and the stamp is set (non-zero), else ``receive_ns``."""
+    if mcap_schema.starts_with_header(type_name):
+        stamp = mcap_schema.header_stamp_ns(data)
+        if stamp:
+            return stamp
+    return int(receive_ns)
 
 
 def _available_compression(name):

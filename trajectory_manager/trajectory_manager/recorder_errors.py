@@ -42,3 +42,7 @@ class BagReadError(RecorderError):
         self.path = path
         self.reason = reason
         super().__init__(f"cannot read bag {path!r}: {reason}")
+
+
+class InvalidUrdf(RecorderError):
+    """A URDF text cannot be read as a kinematic tree (the message says where)."""

@@ -6,9 +6,15 @@ graph (re-checked every ``discovery_period``), with the QoS its publishers offer
 transient-local only if every publisher offers it, as rosbag2 does), and its publishers' offered
 profiles are stored for playback.
 
-Log time = publish time = receive time on the node's clock (simulated time with
-``use_sim_time``, the default; 0 until the first /clock arrives). Header stamps stay inside the
-messages as they are. Chunks are closed and flushed every ``flush_period`` on the steady clock
+Log time = the message's ``header.stamp`` where its type starts with a Header and the stamp is
+set, else the receive time; publish time = receive time, both on the node's clock (simulated
+time with ``use_sim_time``, the default; 0 until the first /clock arrives).
+
+With ``scene`` (the default) the node also writes what a 3D view needs, derived from the
+recorded topics by ``trajectory_manager.scene``: ``/tf`` (every link, from /joint_states and
+/odom), ``/tf_static``, ``/robot_description`` (the H7 URDF; both latched) and
+``/walking/markers``. Their types need no typesupport: they are CDR-encoded from their ros2msg
+definitions (tf2_msgs/TFMessage is carried by ``mcap_schema``, it has no PyPI wheel). Chunks are closed and flushed every ``flush_period`` on the steady clock
 (not sim time: a paused simulation still gets its data to disk), so a killed recorder loses at
 most that much. SIGINT / SIGTERM close the file with its summary and footer.
 
@@ -27,18 +33,21 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
+from rclpy.serialization import deserialize_message
 from rcl_interfaces.msg import SetParametersResult
 
+from . import scene as scene_mod
 from .recorder import (
-    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, resolve_output,
-    select_topics)
+    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, encoder_for,
+    log_time_ns, resolve_output, select_topics)
 from .recorder_errors import RecorderError
 
 NODE_NAME = "recorder"
 # Log problems at most this often per kind [s].
 LOG_THROTTLE_S = 5.0
 # Parameters that only take effect when the bag is opened.
-_START_ONLY = ("output", "chunk_size", "compression", "flush_period")
+_START_ONLY = ("output", "chunk_size", "compression", "flush_period", "scene", "tf_period",
+               "marker_period", "contact_force")
 _DEFAULTS = RecorderConfig()
 
 
@@ -93,6 +102,11 @@ class RecorderNode(Node):
         self.declare_parameter("chunk_size", w.chunk_size)
         self.declare_parameter("compression", w.compression)
         self.declare_parameter("flush_period", w.flush_period)
+        sp = _DEFAULTS.scene_params
+        self.declare_parameter("scene", _DEFAULTS.scene)
+        self.declare_parameter("tf_period", sp.tf_period)
+        self.declare_parameter("marker_period", sp.marker_period)
+        self.declare_parameter("contact_force", sp.contact_force)
         self.config = self._read_config()
         self.add_on_set_parameters_callback(self._on_parameters)
 
@@ -106,6 +120,16 @@ class RecorderNode(Node):
         self._subscriptions_by_topic = {}
         self._skipped = set()
         self._write_errors = 0
+        self._classes = {}  # topic -> message class (the scene's inputs are deserialized)
+        self.scene = None
+        self._scene_encoders = {}
+        if self.config.scene:
+            self.scene = scene_mod.h7_scene(self.config.scene_params)
+            latched = QosProfile(depth=1, durability="transient_local")
+            for topic, type_name in scene_mod.DERIVED_TOPICS.items():
+                self.writer.add_topic(topic, type_name, [
+                    latched if topic in scene_mod.LATCHED_TOPICS else QosProfile()])
+                self._scene_encoders[topic] = encoder_for(type_name)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._flush_timer = self.create_timer(
             self.config.writer.flush_period, self._on_flush_timer, clock=steady)
@@ -122,7 +146,8 @@ class RecorderNode(Node):
     def _read_config(self, overrides=None):
         values = {n: self.get_parameter(n).value for n in (
             "topics", "all_topics", "exclude", "output", "discovery_period", "queue_depth",
-            "chunk_size", "compression", "flush_period")}
+            "chunk_size", "compression", "flush_period", "scene", "tf_period", "marker_period",
+            "contact_force")}
         values.update(overrides or {})
         return RecorderConfig(
             topics=tuple(values["topics"] or ()),
@@ -135,6 +160,12 @@ class RecorderNode(Node):
                 chunk_size=int(values["chunk_size"]),
                 compression=str(values["compression"]),
                 flush_period=float(values["flush_period"]),
+            ),
+            scene=bool(values["scene"]),
+            scene_params=scene_mod.SceneParams(
+                tf_period=float(values["tf_period"]),
+                marker_period=float(values["marker_period"]),
+                contact_force=float(values["contact_force"]),
             ),
         )
 
@@ -191,6 +222,8 @@ class RecorderNode(Node):
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
         )
+        if topic in scene_mod.INPUT_TOPICS:
+            self._classes[topic] = cls
         self._subscriptions_by_topic[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(
@@ -202,14 +235,28 @@ class RecorderNode(Node):
     def _on_message(self, topic, data):
         if self.writer.closed:
             return
-        stamp = self.get_clock().now().nanoseconds
+        receive = self.get_clock().now().nanoseconds
         try:
-            self.writer.write(topic, data, stamp)
+            self.writer.write(topic, data, log_time_ns(self.writer.topics[topic], data, receive),
+                              receive)
+            if self.scene is not None and topic in self._classes:
+                self._write_scene(topic, data, receive)
         except (OSError, RecorderError) as e:
             self._write_errors += 1
             self.get_logger().error(
                 f"cannot write {topic} to {self.path}: {e} ({self._write_errors} lost)",
                 throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _write_scene(self, topic, data, receive):
+        try:
+            derived = self.scene.feed(topic, deserialize_message(data, self._classes[topic]))
+        except Exception as e:  # noqa: BLE001 - a bad message must not stop the recording
+            self.get_logger().error(f"scene: cannot use a {topic} message: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        for d in derived:
+            self.writer.write(d.topic, self._scene_encoders[d.topic](d.message), d.time_ns,
+                              receive)
 
     def _on_flush_timer(self):
         if self.writer.closed:

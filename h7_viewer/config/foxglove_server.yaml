@@ -1,0 +1,42 @@
+# Parameters of the live Foxglove server (h7_viewer.foxglove_node, node name foxglove_server).
+# Run: python -m h7_viewer.foxglove_node --ros-args --params-file config/foxglove_server.yaml
+# Every value below is the default declared in code (h7_viewer/live.py, LiveConfig); SI units.
+foxglove_server:
+  ros__parameters:
+    # Message times are simulated time (/clock): header.stamp where the message has one.
+    use_sim_time: true
+    # Address the WebSocket server binds to; 0.0.0.0 serves other machines too.
+    host: 127.0.0.1
+    # TCP port (foxglove_bridge's): connect the Foxglove app to ws://<host>:8765.
+    port: 8765
+    # DDS topics forwarded as they arrive (CDR bytes with their ros2msg schemas).
+    topics:
+      - /joint_states
+      - /odom
+      - /imu
+      - /zmp/desired
+      - /zmp/measured
+      - /l_sole/wrench
+      - /r_sole/wrench
+      - /walking/footprints
+      - /walking/planned_footprints
+      - /walking/desired_zmp
+      - /walking/root_trajectory
+      - /walking/phase
+      - /walking/executed
+      - /cmd_vel
+      - /diagnostics
+    # How often the graph is checked for new topics [s, wall].
+    discovery_period: 0.25
+    # Latched messages (/tf_static, /robot_description) go again to a new subscriber within
+    # this period [s, wall].
+    latch_period: 0.2
+    # Also serve /tf, /tf_static, /robot_description and /walking/markers
+    # (trajectory_manager.scene, the same as the recorder writes into the bag).
+    scene: true
+    # /tf at most this often [s, sim time]; 0 = every /joint_states sample.
+    tf_period: 0.02
+    # /walking/markers at most this often [s, sim time].
+    marker_period: 0.04
+    # A sole pressing with more than this vertical force is in the support polygon [N].
+    contact_force: 50.0

@@ -1,0 +1,196 @@
+"""The live Foxglove server: the walking topics, /tf, the URDF and markers over WebSocket.
+
+What foxglove_bridge does for a C++ ROS system, in Python with ``foxglove-sdk``: a Foxglove
+app connected to ``ws://<host>:8765`` sees
+
+- the walking topics (``LiveConfig.topics``), forwarded as the CDR bytes that arrive (raw
+  subscriptions, nothing re-encoded), each channel with its ros2msg schema;
+- ``/tf``, ``/tf_static``, ``/robot_description`` and ``/walking/markers``, derived by
+  ``trajectory_manager.scene`` exactly as the recorder writes them into the bag.
+
+Message times are simulated time (``header.stamp`` where there is one). Work is only done for
+channels a client subscribes to: with nobody connected the node only deserializes the scene's
+inputs. Latched topics are sent again to every new subscriber.
+
+Run: ``python -m h7_viewer.foxglove_node --ros-args --params-file h7_viewer/config/foxglove_server.yaml``
+"""
+
+import sys
+
+import foxglove
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+
+from trajectory_manager import scene as scene_mod
+from trajectory_manager.recorder import RecorderConfig, encoder_for, log_time_ns, select_topics
+from trajectory_manager.recorder_errors import RecorderError
+from trajectory_manager.recorder_node import message_class
+
+from .live import LatchedCache, LiveConfig, channel_schema
+
+NODE_NAME = "foxglove_server"
+LOG_THROTTLE_S = 5.0
+_DEFAULTS = LiveConfig()
+
+
+class _Listener(foxglove.websocket.ServerListener):
+    """Called on the server's thread: only records what to do on the node's."""
+
+    def __init__(self, latched):
+        self.latched = latched
+
+    def on_subscribe(self, client, channel):
+        self.latched.subscribed(channel.topic)
+
+
+class FoxgloveServerNode(Node):
+    """Serves the live topics over the Foxglove WebSocket protocol; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        if "use_sim_time" not in self._parameter_overrides:
+            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
+        d, sp = _DEFAULTS, _DEFAULTS.scene_params
+        self.declare_parameter("host", d.host)
+        self.declare_parameter("port", d.port)
+        self.declare_parameter("topics", list(d.topics))
+        self.declare_parameter("discovery_period", d.discovery_period)
+        self.declare_parameter("latch_period", d.latch_period)
+        self.declare_parameter("scene", d.scene)
+        self.declare_parameter("tf_period", sp.tf_period)
+        self.declare_parameter("marker_period", sp.marker_period)
+        self.declare_parameter("contact_force", sp.contact_force)
+        g = self.get_parameter
+        self.config = LiveConfig(
+            host=str(g("host").value), port=int(g("port").value),
+            topics=tuple(g("topics").value or ()),
+            discovery_period=float(g("discovery_period").value),
+            latch_period=float(g("latch_period").value), scene=bool(g("scene").value),
+            scene_params=scene_mod.SceneParams(
+                tf_period=float(g("tf_period").value),
+                marker_period=float(g("marker_period").value),
+                contact_force=float(g("contact_force").value)))
+        self._latched = LatchedCache(scene_mod.LATCHED_TOPICS)
+        self.server = foxglove.start_server(
+            name="h7_viewer", host=self.config.host, port=self.config.port,
+            server_listener=_Listener(self._latched))
+        self._channels = {}      # topic -> foxglove.Channel
+        self._types = {}         # topic -> type name
+        self._classes = {}       # scene input topic -> message class
+        self._subscriptions_by_topic = {}
+        self._skipped = set()
+        self._encoders = {}
+        self.scene = None
+        if self.config.scene:
+            self.scene = scene_mod.h7_scene(self.config.scene_params)
+            for topic, type_name in scene_mod.DERIVED_TOPICS.items():
+                self._channel(topic, type_name)
+                self._encoders[topic] = encoder_for(type_name)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.config.discovery_period, self._discover, clock=steady)
+        self.create_timer(self.config.latch_period, self._send_latched, clock=steady)
+        self.get_logger().info(
+            f"Foxglove WebSocket server on ws://{self.config.host}:{self.server.port} "
+            f"({len(self.config.topics)} topics"
+            f"{' + /tf, /tf_static, /robot_description, /walking/markers' if self.scene else ''})")
+        self._discover()
+
+    def _channel(self, topic, type_name):
+        name, definition = channel_schema(type_name)
+        self._channels[topic] = foxglove.Channel(
+            topic, message_encoding="cdr",
+            schema=foxglove.Schema(name=name, encoding="ros2msg", data=definition))
+        self._types[topic] = name
+        return self._channels[topic]
+
+    def _discover(self):
+        try:
+            graph = self.get_topic_names_and_types()
+        except Exception as e:  # noqa: BLE001 - the context is going down
+            self.get_logger().debug(f"graph query failed: {e}")
+            return
+        wanted = RecorderConfig(topics=self.config.topics)
+        for topic, type_name in select_topics(
+                graph, wanted, set(self._subscriptions_by_topic) | self._skipped):
+            self._subscribe(topic, type_name)
+
+    def _subscribe(self, topic, type_name):
+        infos = self.get_publishers_info_by_topic(topic)
+        if not infos:
+            return
+        try:
+            cls = message_class(type_name)
+            self._channel(topic, type_name)
+        except (RecorderError, ImportError, AttributeError, ValueError) as e:
+            self._skipped.add(topic)
+            self.get_logger().warning(f"not serving {topic} [{type_name}]: {e}")
+            return
+        reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+        latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                      for i in infos)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=10,
+            reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+        if topic in scene_mod.INPUT_TOPICS:
+            self._classes[topic] = cls
+        self._subscriptions_by_topic[topic] = self.create_subscription(
+            cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
+        self.get_logger().info(f"serving {topic} [{type_name}]")
+
+    def _on_message(self, topic, data):
+        channel = self._channels[topic]
+        if channel.has_sinks():
+            receive = self.get_clock().now().nanoseconds
+            channel.log(bytes(data), log_time=log_time_ns(self._types[topic], data, receive))
+        if self.scene is None or topic not in self._classes:
+            return
+        try:
+            derived = self.scene.feed(topic, deserialize_message(data, self._classes[topic]))
+        except Exception as e:  # noqa: BLE001 - a bad message must not stop the server
+            self.get_logger().error(f"scene: cannot use a {topic} message: {e}",
+                                    throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        for d in derived:
+            out = self._channels[d.topic]
+            latched = d.topic in self._latched.topics
+            if not (latched or out.has_sinks()):
+                continue
+            data = self._encoders[d.topic](d.message)
+            self._latched.store(d.topic, data, d.time_ns)
+            out.log(data, log_time=d.time_ns)
+
+    def _send_latched(self):
+        for topic, data, time_ns in self._latched.due():
+            self._channels[topic].log(data, log_time=time_ns)
+
+    def close(self):
+        self.server.stop()
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = FoxgloveServerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (RecorderError, OSError, RuntimeError) as e:
+        print(f"[{NODE_NAME}] cannot start: {e}", file=sys.stderr, flush=True)
+        return 1
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

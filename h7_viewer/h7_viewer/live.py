@@ -1,0 +1,85 @@
+"""What the live Foxglove server serves and how (ROS-free).
+
+``LiveConfig`` holds the server node's parameters. ``channel_schema`` gives the ros2msg schema a
+Foxglove client decodes a channel's CDR bytes with (the same text rosbag2 writes into a bag).
+``LatchedCache`` keeps the last message of the latched topics (``/tf_static``,
+``/robot_description``) and says which to send again: a client that subscribes after they were
+sent still gets them, as a transient-local subscriber would.
+"""
+
+import dataclasses
+
+from trajectory_manager import mcap_schema
+from trajectory_manager.recorder_errors import RecorderError
+from trajectory_manager.scene import SceneParams
+
+#: The walking topics worth watching live (the 1 kHz /clock and the big trajectory messages
+#: are left out: they cost the machine and no panel draws them).
+VIEW_TOPICS = (
+    "/joint_states", "/odom", "/imu", "/zmp/desired", "/zmp/measured", "/l_sole/wrench",
+    "/r_sole/wrench", "/walking/footprints", "/walking/planned_footprints",
+    "/walking/desired_zmp", "/walking/root_trajectory", "/walking/phase", "/walking/executed",
+    "/cmd_vel", "/diagnostics",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class LiveConfig:
+    """Parameters of the Foxglove server node (config/foxglove_server.yaml).
+
+    host: address the WebSocket server binds to (``0.0.0.0`` to serve other machines).
+    port: its TCP port (8765, foxglove_bridge's).
+    topics: DDS topics forwarded as they are (CDR bytes, ros2msg schemas).
+    discovery_period: how often the graph is checked for new topics [s, wall].
+    latch_period: how often latched messages are sent again to new subscribers [s, wall].
+    scene: also serve /tf, /tf_static, /robot_description and /walking/markers.
+    scene_params: SceneParams (tf and marker periods, contact force).
+    """
+
+    host: str = "127.0.0.1"
+    port: int = 8765
+    topics: tuple = VIEW_TOPICS
+    discovery_period: float = 0.25
+    latch_period: float = 0.2
+    scene: bool = True
+    scene_params: SceneParams = SceneParams()
+
+    def __post_init__(self):
+        if not 0 <= int(self.port) <= 65535:
+            raise RecorderError(f"port {self.port!r} must be in 0..65535")
+        for name in ("discovery_period", "latch_period"):
+            if not getattr(self, name) > 0:
+                raise RecorderError(f"{name} {getattr(self, name)!r} must be > 0 s")
+        for t in self.topics:
+            if not isinstance(t, str) or not t.startswith("/"):
+                raise RecorderError(f"topic {t!r} must be an absolute name ('/...')")
+
+
+def channel_schema(type_name):
+    """(schema name ``pkg/msg/Name``, ros2msg definition bytes) of a message type."""
+    full = mcap_schema.full_type_name(type_name)
+    return full, mcap_schema.message_definition(full).encode("utf-8")
+
+
+class LatchedCache:
+    """The last message of each latched topic, and the topics to send again."""
+
+    def __init__(self, topics):
+        self.topics = tuple(topics)
+        self._last = {}      # topic -> (bytes, time ns)
+        self._due = set()
+
+    def store(self, topic, data, time_ns):
+        if topic in self.topics:
+            self._last[topic] = (bytes(data), int(time_ns))
+
+    def subscribed(self, topic):
+        """A client subscribed ``topic``: send its last message again at the next ``due()``."""
+        if topic in self.topics:
+            self._due.add(topic)
+
+    def due(self):
+        """[(topic, bytes, time ns)] to send now (each once per subscription)."""
+        out = [(t, *self._last[t]) for t in sorted(self._due) if t in self._last]
+        self._due -= {t for t, _, _ in out}
+        return out
