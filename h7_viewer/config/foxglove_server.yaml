@@ -28,6 +28,8 @@ foxglove_server:
       - /diagnostics
     # How often the graph is checked for new topics [s, wall].
     discovery_period: 0.25
+    # Subscription history depth [messages]: room for 200 Hz samples while the machine is busy.
+    queue_depth: 200
     # Latched messages (/tf_static, /robot_description) go again to a new subscriber within
     # this period [s, wall].
     latch_period: 0.2

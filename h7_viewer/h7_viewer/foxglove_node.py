@@ -60,6 +60,7 @@ class FoxgloveServerNode(Node):
         self.declare_parameter("port", d.port)
         self.declare_parameter("topics", list(d.topics))
         self.declare_parameter("discovery_period", d.discovery_period)
+        self.declare_parameter("queue_depth", d.queue_depth)
         self.declare_parameter("latch_period", d.latch_period)
         self.declare_parameter("scene", d.scene)
         self.declare_parameter("tf_period", sp.tf_period)
@@ -70,6 +71,7 @@ class FoxgloveServerNode(Node):
             host=str(g("host").value), port=int(g("port").value),
             topics=tuple(g("topics").value or ()),
             discovery_period=float(g("discovery_period").value),
+            queue_depth=int(g("queue_depth").value),
             latch_period=float(g("latch_period").value), scene=bool(g("scene").value),
             scene_params=scene_mod.SceneParams(
                 tf_period=float(g("tf_period").value),
@@ -134,7 +136,7 @@ class FoxgloveServerNode(Node):
         latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
                       for i in infos)
         qos = QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=10,
+            history=HistoryPolicy.KEEP_LAST, depth=self.config.queue_depth,
             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
         if topic in scene_mod.INPUT_TOPICS:

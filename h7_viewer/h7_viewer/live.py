@@ -31,6 +31,8 @@ class LiveConfig:
     port: its TCP port (8765, foxglove_bridge's).
     topics: DDS topics forwarded as they are (CDR bytes, ros2msg schemas).
     discovery_period: how often the graph is checked for new topics [s, wall].
+    queue_depth: subscription history depth [messages]: a loaded machine delays the node's
+        callbacks, and a shallow queue would then drop 200 Hz samples.
     latch_period: how often latched messages are sent again to new subscribers [s, wall].
     scene: also serve /tf, /tf_static, /robot_description and /walking/markers.
     scene_params: SceneParams (tf and marker periods, contact force).
@@ -40,6 +42,7 @@ class LiveConfig:
     port: int = 8765
     topics: tuple = VIEW_TOPICS
     discovery_period: float = 0.25
+    queue_depth: int = 200
     latch_period: float = 0.2
     scene: bool = True
     scene_params: SceneParams = SceneParams()
@@ -47,6 +50,8 @@ class LiveConfig:
     def __post_init__(self):
         if not 0 <= int(self.port) <= 65535:
             raise RecorderError(f"port {self.port!r} must be in 0..65535")
+        if int(self.queue_depth) < 1:
+            raise RecorderError(f"queue_depth {self.queue_depth!r} must be >= 1")
         for name in ("discovery_period", "latch_period"):
             if not getattr(self, name) > 0:
                 raise RecorderError(f"{name} {getattr(self, name)!r} must be > 0 s")
