@@ -3,7 +3,8 @@
 import subprocess
 import sys
 
-CORE = ["mcap_schema", "recorder", "recorder_errors", "bag_reader", "bag", "bag_plots"]
+CORE = ["mcap_schema", "recorder", "recorder_errors", "bag_reader", "bag", "bag_plots",
+        "kinematic_tree", "scene"]
 
 
 def test_core_modules_do_not_import_rclpy():

@@ -16,6 +16,8 @@ PROJECT_TYPES = [
     "geometry_msgs/msg/PointStamped", "rosgraph_msgs/msg/Clock", "sensor_msgs/msg/Imu",
     "geometry_msgs/msg/WrenchStamped", "nav_msgs/msg/Odometry",
     "diagnostic_msgs/msg/DiagnosticArray",
+    # the recorder's derived view topics
+    "tf2_msgs/msg/TFMessage", "visualization_msgs/msg/MarkerArray",
 ]
 
 
@@ -100,3 +102,37 @@ def test_missing_definition_raises_with_the_type():
     with pytest.raises(UnknownMessageType) as e:
         mcap_schema.message_definition("no_such_msgs/msg/Nothing")
     assert "no_such_msgs/msg/Nothing" in str(e.value)
+
+
+def test_tf_message_is_carried_when_no_package_installs_it():
+    text = mcap_schema.message_definition("tf2_msgs/msg/TFMessage")
+    sections = _sections(text)
+    assert sections[None].strip() == "geometry_msgs/TransformStamped[] transforms"
+    assert {"geometry_msgs/TransformStamped", "geometry_msgs/Transform", "std_msgs/Header",
+            "builtin_interfaces/Time"} <= set(sections)
+    # no other type is invented
+    with pytest.raises(UnknownMessageType):
+        mcap_schema.message_definition("tf2_msgs/msg/TFMessageX")
+
+
+@pytest.mark.parametrize("type_name, expected", [
+    ("sensor_msgs/msg/JointState", True), ("nav_msgs/msg/Odometry", True),
+    ("visualization_msgs/msg/Marker", True), ("geometry_msgs/msg/PointStamped", True),
+    ("std_msgs/msg/Header", False), ("rosgraph_msgs/msg/Clock", False),
+    ("geometry_msgs/msg/Twist", False), ("tf2_msgs/msg/TFMessage", False),
+    ("nope_msgs/msg/Missing", False),
+])
+def test_starts_with_header(type_name, expected):
+    assert mcap_schema.starts_with_header(type_name) is expected
+
+
+def test_header_stamp_from_cdr_bytes():
+    import struct
+
+    le = b"\x00\x01\x00\x00" + struct.pack("<iI", 12, 345) + b"rest"
+    be = b"\x00\x00\x00\x00" + struct.pack(">iI", 12, 345)
+    assert mcap_schema.header_stamp_ns(le) == 12_000_000_345
+    assert mcap_schema.header_stamp_ns(be) == 12_000_000_345
+    assert mcap_schema.header_stamp_ns(b"\x00\x01\x00\x00") is None
+    assert mcap_schema.header_stamp_ns(
+        b"\x00\x01\x00\x00" + struct.pack("<iI", 1, 2_000_000_000)) is None

@@ -143,3 +143,20 @@ def test_negative_times_clamp_to_zero(tmp_path):
         w.write_message("/cmd_vel", "geometry_msgs/msg/Twist", {}, -5)
     (raw,) = list(iter_raw(path))
     assert raw.log_time_ns == 0 and raw.publish_time_ns == 0
+
+
+def test_log_time_is_the_header_stamp_where_there_is_one():
+    from rclpy.serialization import serialize_message
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+
+    from trajectory_manager.recorder import log_time_ns
+
+    js = JointState()
+    js.header.stamp.sec, js.header.stamp.nanosec = 7, 5_000_000
+    assert log_time_ns("sensor_msgs/msg/JointState", serialize_message(js), 99) == 7_005_000_000
+    # an unset stamp (0) and a type without a header: the receive time
+    assert log_time_ns("sensor_msgs/msg/JointState", serialize_message(JointState()), 99) == 99
+    clock = Clock()
+    clock.clock.sec = 3
+    assert log_time_ns("rosgraph_msgs/msg/Clock", serialize_message(clock), 99) == 99
