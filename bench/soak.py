@@ -33,6 +33,7 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import String
 
 from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from h7_sim_bridge.progress import ProgressLine
 from h7_sim_bridge.walking_demo import Monitor, Segment, summarize
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
@@ -263,17 +264,30 @@ class System:
         return s
 
 
-def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print):
+def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print,
+        progress=None):
     """Run ``scenario`` with ``hook`` (see System.spin); returns the summary dict (also in
-    ``out_dir/summary.json``)."""
+    ``out_dir/summary.json``). ``progress``: a ProgressLine (default: on stderr, shown on a
+    terminal only)."""
+    if progress is None:
+        progress = ProgressLine("soak", sum(s.duration for s in scenario))
+
+    def step(sysm):
+        if hook is not None:
+            hook(sysm)
+        if sysm.mon.t0 is not None and progress.due():
+            progress.update(sysm.script_time, sysm.mon.planned_steps(end=sysm.mon.now),
+                            int(sysm.mon.fell))
+
     with System(scenario, out_dir, extra_params, record, log=log) as sysm:
         interrupted = False
         try:
-            finished = sysm.spin(hook=hook)
+            finished = sysm.spin(hook=step)
         except KeyboardInterrupt:
             # Ctrl-C / SIGTERM: what ran so far is still a result; report it as unfinished.
             finished, interrupted = False, True
             log(f"soak: interrupted at script time {sysm.script_time:.2f} s")
+        progress.close()
         summary = sysm.summary()
         summary["finished"] = finished
         summary["interrupted"] = interrupted

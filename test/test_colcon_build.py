@@ -1,4 +1,4 @@
-"""The five packages build with colcon and their executables land where `ros2 run` looks."""
+"""The six packages build with colcon and their executables land where `ros2 run` looks."""
 
 import os
 import shutil
@@ -9,7 +9,7 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGES = ["h7_description", "footprint_planner", "pattern_generator", "trajectory_manager",
-            "h7_sim_bridge"]
+            "h7_sim_bridge", "h7_viewer"]
 
 
 def test_colcon_build_installs_entry_points(tmp_path):
@@ -33,7 +33,8 @@ def test_colcon_build_installs_entry_points(tmp_path):
                      ("pattern_generator", "pattern_generator_node"),
                      ("footprint_planner", "footprint_planner_node"),
                      ("trajectory_manager", "trajectory_manager_node"),
-                     ("h7_sim_bridge", "h7_sim_bridge_node")):
+                     ("h7_sim_bridge", "h7_sim_bridge_node"),
+                     ("h7_viewer", "foxglove_server"), ("h7_viewer", "meshcat_view")):
         path = install / pkg / "lib" / pkg / exe
         assert path.is_file(), f"{path} missing"
         marker = install / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg

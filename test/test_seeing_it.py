@@ -2,7 +2,7 @@
 
 One short walk (``walking_demo --short --live PORT --view``, real node processes over DDS):
 
-- a Foxglove WebSocket client (test/foxglove_ws.py: the Foxglove WebSocket protocol,
+- a Foxglove WebSocket client (h7_viewer/ws_client.py: the Foxglove WebSocket protocol,
   decoded with the advertised ros2msg schemas) subscribes to /tf and /joint_states mid-walk
   and checks their rates (in simulated time) and contents, and gets the latched /tf_static and
   /robot_description although it subscribed late;
@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 import h7_description as hd
-from foxglove_ws import FoxgloveClient
+from h7_viewer.ws_client import FoxgloveClient
 from headless_chromium import screenshot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))

@@ -6,10 +6,17 @@ No physics runs: every frame puts the H7 of a PyBullet scene (DIRECT, TinyRender
 display needed) into the measured joint angles and the measured root pose at that simulated
 time, and draws a carried payload (/walking/payload) as the simulator's orange sphere at the
 hand. What the GIF shows is therefore exactly what the simulated robot did.
+
+The camera follows the robot: it looks at the root's (x, y) and turns with its heading
+(smoothed over ``HEADING_SMOOTHING`` so the sway of every step does not shake the picture),
+so that the robot is seen from the same side through turns; 640 x 480, where the limbs can be
+told apart.
 """
 
 import argparse
+import dataclasses
 import logging
+import math
 import sys
 
 import numpy as np
@@ -26,9 +33,11 @@ _log = logging.getLogger(__name__)
 #: Frames per second of simulated time in the GIF.
 DEFAULT_FPS = 10.0
 #: The camera: looking at the robot's right side (where a payload is carried), a little from
-#: the front, following it.
-DEFAULT_CAMERA = Camera(width=320, height=240, distance=2.4, yaw=135.0, pitch=-12.0,
+#: the front, following it; ``yaw`` is relative to the robot's heading [deg].
+DEFAULT_CAMERA = Camera(width=640, height=480, distance=2.4, yaw=135.0, pitch=-12.0,
                         target_height=0.55)
+#: The heading the camera turns with is the root's yaw averaged over this window [s].
+HEADING_SMOOTHING = 1.0
 #: Colour of the drawn payload (the simulator's sphere colour).
 PAYLOAD_RGBA = (0.9, 0.3, 0.1, 1.0)
 
@@ -77,13 +86,26 @@ def _payload_at(events, t):
     return current
 
 
+def smoothed_heading(od_t, od_q, times, window=HEADING_SMOOTHING):
+    """The root's yaw [rad] (unwrapped) averaged over ``window`` [s] around each of ``times``."""
+    x, y, z, w = od_q.T
+    yaw = np.unwrap(np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z)))
+    out = np.empty(len(times))
+    for k, t in enumerate(times):
+        sel = np.abs(od_t - t) <= window / 2
+        out[k] = yaw[sel].mean() if sel.any() else np.interp(t, od_t, yaw)
+    return out
+
+
 def render_bag(bag, out, fps=DEFAULT_FPS, camera=DEFAULT_CAMERA, max_frames=None):
-    """Write the GIF of ``bag`` to ``out``; returns ``out``."""
+    """Write the GIF of ``bag`` to ``out``; returns ``out``. ``camera.yaw`` is taken relative
+    to the robot's smoothed heading."""
     js_t, js_q, od_t, od_p, od_q, events = load_replay(bag)
     t0, t1 = max(js_t[0], od_t[0]), min(js_t[-1], od_t[-1])
     times = np.arange(t0, t1, 1.0 / fps)
     if max_frames is not None:
         times = times[:max_frames]
+    heading = smoothed_heading(od_t, od_q, times)
     # Measured angles may sit a hair outside the joint ranges (servo overshoot at a stop).
     lower, upper, _, _ = hd.joint_limit_arrays()
     js_q = np.clip(js_q, lower, upper)
@@ -93,7 +115,7 @@ def render_bag(bag, out, fps=DEFAULT_FPS, camera=DEFAULT_CAMERA, max_frames=None
     sphere = None
     frames = []
     try:
-        for t in times:
+        for t, yaw in zip(times, heading):
             k = min(int(np.searchsorted(js_t, t)), js_t.size - 1)
             j = min(int(np.searchsorted(od_t, t)), od_t.size - 1)
             backend.reset(js_q[k], od_p[j], od_q[j])
@@ -117,7 +139,8 @@ def render_bag(bag, out, fps=DEFAULT_FPS, camera=DEFAULT_CAMERA, max_frames=None
             elif sphere is not None:
                 p.resetBasePositionAndOrientation(sphere, (0, 0, -10.0), (0, 0, 0, 1),
                                                   physicsClientId=c)
-            frames.append(render_image(backend, camera))
+            frames.append(render_image(backend, dataclasses.replace(
+                camera, yaw=camera.yaw + math.degrees(yaw), follow=True)))
     finally:
         backend.close()
     write_gif(frames, out, fps)

@@ -1,4 +1,10 @@
-"""A minimal Foxglove WebSocket protocol client (what the Foxglove app speaks), for the tests.
+"""A minimal Foxglove WebSocket protocol client (what the Foxglove app speaks).
+
+    python -m h7_viewer.ws_client ws://127.0.0.1:8765 /tf /joint_states [--seconds 5]
+
+prints, per topic, how many messages arrived and their rate in message time (simulated time),
+and the last one: a check of a live server without the app. The tests use it as their
+independent client.
 
 Connects with the Foxglove subprotocols (``foxglove.sdk.v1``, which foxglove-sdk's server
 requires, or the older ``foxglove.websocket.v1`` of foxglove_bridge), reads the server's ``advertise``
@@ -7,8 +13,10 @@ messages, subscribes to topics and decodes the binary ``messageData`` frames
 ros2msg schema and mcap_ros2's CDR decoder: nothing of the server's code is used.
 """
 
+import argparse
 import json
 import struct
+import sys
 import time
 
 from mcap_ros2._dynamic import generate_dynamic
@@ -95,3 +103,37 @@ class FoxgloveClient:
             if sub_id in self._decoders:
                 topic, decode = self._decoders[sub_id]
                 out.append((topic, log_time, decode(frame[13:])))
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("url")
+    parser.add_argument("topics", nargs="+")
+    parser.add_argument("--seconds", type=float, default=5.0, help="how long to listen [s]")
+    args = parser.parse_args(argv)
+    try:
+        client = FoxgloveClient(args.url)
+    except OSError as e:
+        print(f"ws_client: cannot connect to {args.url}: {e}", file=sys.stderr)
+        return 1
+    try:
+        client.wait_for_channels(args.topics, timeout=args.seconds)
+        client.subscribe(args.topics)
+        got = client.receive(args.seconds)
+    except TimeoutError as e:
+        print(f"ws_client: {e}", file=sys.stderr)
+        return 1
+    finally:
+        client.close()
+    for topic in args.topics:
+        times = [t for top, t, _ in got if top == topic]
+        span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else 0.0
+        rate = f"{(len(times) - 1) / span:.1f} Hz" if span > 0 else "-"
+        last = next((m for top, _, m in reversed(got) if top == topic), None)
+        print(f"{topic}: {len(times)} messages, {rate} in message time; last: "
+              f"{str(last)[:200]}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""The Foxglove server node in-process, over real DDS, with a Foxglove WebSocket client."""
+
+import os
+import threading
+import time
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+
+import h7_description as hd  # noqa: E402
+from h7_viewer.foxglove_node import FoxgloveServerNode  # noqa: E402
+from h7_viewer.ws_client import FoxgloveClient  # noqa: E402
+
+PERIOD = 0.005  # [s] sample period of the published states (200 Hz)
+
+
+@pytest.fixture
+def server():
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=1 + (int(os.environ.get("ROS_DOMAIN_ID", "0")) + 47)
+               % 100)
+    node = FoxgloveServerNode(context=ctx, cli_args=[
+        "--ros-args", "-p", "port:=0", "-p", "use_sim_time:=false"])
+    pub_js = node.create_publisher(JointState, "/joint_states", 10)
+    pub_od = node.create_publisher(Odometry, "/odom", 10)
+    executor = SingleThreadedExecutor(context=ctx)
+    executor.add_node(node)
+    spin = threading.Thread(target=executor.spin, daemon=True)
+    spin.start()
+    stop = threading.Event()
+
+    def publish():
+        k = 0
+        while not stop.is_set():
+            ns = 1_000_000_000 + k * int(PERIOD * 1e9)
+            js = JointState()
+            js.header.stamp.sec, js.header.stamp.nanosec = divmod(ns, 1_000_000_000)
+            js.name = list(hd.JOINT_NAMES)
+            js.position = [0.01 * (k % 50)] * 36
+            od = Odometry()
+            od.header.stamp = js.header.stamp
+            od.pose.pose.position.x = 0.001 * k
+            od.pose.pose.orientation.w = 1.0
+            pub_js.publish(js)
+            pub_od.publish(od)
+            k += 1
+            time.sleep(PERIOD)
+
+    pub = threading.Thread(target=publish, daemon=True)
+    pub.start()
+    yield node
+    stop.set()
+    pub.join()
+    node.close()
+    executor.shutdown()
+    node.destroy_node()
+    rclpy.shutdown(context=ctx)
+
+
+def test_serves_joint_states_tf_and_the_latched_description(server):
+    client = FoxgloveClient(f"ws://127.0.0.1:{server.server.port}")
+    try:
+        topics = ["/joint_states", "/tf", "/tf_static", "/robot_description"]
+        client.wait_for_channels(topics, timeout=60.0)
+        assert client.channels["/tf"]["schemaName"] == "tf2_msgs/msg/TFMessage"
+        client.receive(1.0)  # as the app: subscribe a moment after the advertisement
+        client.subscribe(topics)
+        got = client.receive(3.0)
+    finally:
+        client.close()
+    by = {}
+    for topic, t, m in got:
+        by.setdefault(topic, []).append((t, m))
+    assert len(by["/joint_states"]) > 20 and len(by["/tf"]) > 5
+    t, js = by["/joint_states"][-1]
+    assert t == js.header.stamp.sec * 1_000_000_000 + js.header.stamp.nanosec
+    assert list(js.name) == list(hd.JOINT_NAMES)
+    t, tf = by["/tf"][-1]
+    root = tf.transforms[0]
+    assert (root.header.frame_id, root.child_frame_id) == ("odom", "base_link")
+    # /tf at most every tf_period (20 ms) in message time
+    times = [t for t, _ in by["/tf"]]
+    assert min(b - a for a, b in zip(times, times[1:])) >= 20_000_000 - 1
+    # the latched ones were sent before this client subscribed, and came again
+    with open(hd.urdf_path(), encoding="utf-8") as f:
+        assert by["/robot_description"][0][1].data == f.read()
+    assert {x.child_frame_id for x in by["/tf_static"][0][1].transforms} >= {"l_sole", "r_sole"}

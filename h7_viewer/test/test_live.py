@@ -1,0 +1,64 @@
+"""live: the Foxglove server's configuration, channel schemas and latched messages."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from h7_viewer.live import VIEW_TOPICS, LatchedCache, LiveConfig, channel_schema
+from trajectory_manager.recorder_errors import RecorderError
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def test_config_file_documents_the_defaults():
+    with open(os.path.join(HERE, "..", "config", "foxglove_server.yaml"), encoding="utf-8") as f:
+        p = yaml.safe_load(f)["foxglove_server"]["ros__parameters"]
+    d = LiveConfig()
+    assert (p["host"], p["port"], tuple(p["topics"])) == (d.host, d.port, d.topics)
+    assert (p["discovery_period"], p["queue_depth"], p["latch_period"], p["scene"]) == (
+        d.discovery_period, d.queue_depth, d.latch_period, d.scene)
+    sp = d.scene_params
+    assert (p["tf_period"], p["marker_period"], p["contact_force"]) == (
+        sp.tf_period, sp.marker_period, sp.contact_force)
+    assert p["use_sim_time"] is True
+    assert "/clock" not in VIEW_TOPICS and "/joint_states" in VIEW_TOPICS
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"port": 70000}, "port"), ({"queue_depth": 0}, "queue_depth"),
+    ({"latch_period": 0.0}, "latch_period"), ({"topics": ("no_slash",)}, "absolute"),
+])
+def test_bad_config_raises(kwargs, words):
+    with pytest.raises(RecorderError, match=words):
+        LiveConfig(**kwargs)
+
+
+def test_channel_schema_is_the_ros2msg_text():
+    name, data = channel_schema("tf2_msgs/TFMessage")
+    assert name == "tf2_msgs/msg/TFMessage"
+    assert data.decode().startswith("geometry_msgs/TransformStamped[] transforms")
+    assert b"MSG: geometry_msgs/Transform" in data
+
+
+def test_latched_messages_go_again_once_per_subscription():
+    c = LatchedCache(("/tf_static", "/robot_description"))
+    c.subscribed("/tf_static")
+    assert c.due() == []  # nothing stored yet: nothing to send
+    c.store("/tf_static", b"a", 5)
+    c.store("/tf", b"x", 6)  # not latched: never kept
+    c.subscribed("/tf_static")
+    c.subscribed("/tf")
+    assert c.due() == [("/tf_static", b"a", 5)]
+    assert c.due() == []
+    c.store("/tf_static", b"b", 7)
+    c.subscribed("/tf_static")
+    assert c.due() == [("/tf_static", b"b", 7)]
+
+
+def test_core_modules_do_not_import_rclpy():
+    code = ("import sys\nimport h7_viewer.live, h7_viewer.meshcat_scene, h7_viewer.ws_client\n"
+            "assert 'rclpy' not in sys.modules\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
