@@ -62,3 +62,26 @@ def test_core_modules_do_not_import_rclpy():
     code = ("import sys\nimport h7_viewer.live, h7_viewer.meshcat_scene, h7_viewer.ws_client\n"
             "assert 'rclpy' not in sys.modules\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_foxglove_layout_uses_only_topics_the_project_has():
+    import json
+
+    from trajectory_manager.recorder import PROJECT_TOPICS
+    from trajectory_manager.scene import DERIVED_TOPICS
+
+    with open(os.path.join(HERE, "..", "..", "docs", "foxglove_layout.json"),
+              encoding="utf-8") as f:
+        layout = json.load(f)
+    kinds = {k.split("!")[0] for k in layout["configById"]}
+    assert {"3D", "Plot", "StateTransitions"} <= kinds
+    known = set(PROJECT_TOPICS) | set(DERIVED_TOPICS)
+    used = set()
+    for cfg in layout["configById"].values():
+        used |= set(cfg.get("topics", {}))
+        used |= {p["value"].split(".")[0] for p in cfg.get("paths", [])}
+    assert used and used <= known, used - known
+    three_d = next(v for k, v in layout["configById"].items() if k.startswith("3D!"))
+    assert three_d["followTf"] == "base_link"
+    assert three_d["topics"]["/robot_description"]["visible"]
+    assert three_d["topics"]["/walking/markers"]["visible"]

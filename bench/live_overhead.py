@@ -1,0 +1,113 @@
+"""What the live Foxglove server costs the simulation: the demo's real-time factor without and
+with ``--live`` and a client subscribed to everything it serves.
+
+    .venv/bin/python bench/live_overhead.py [--pairs 2] [--out out/bench/live_overhead]
+
+Runs the short demo (lockstep: the simulation is as fast as the machine lets the whole system
+run) alternately without and with the server, ``--pairs`` times each (alternating, so that a
+change of the machine's load hits both alike), and prints the real-time factors, their
+medians and the slowdown ``1 - rtf_live / rtf_off`` as the last line (JSON). With ``--live``
+a Foxglove WebSocket client (h7_viewer.ws_client) subscribes to every advertised channel, as
+the app with a 3D panel and plots would, and reads until the run ends. The machine's load
+average is recorded before and after each run: on a shared machine the numbers are only
+comparable within a pair.
+"""
+
+import argparse
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _watch(port, proc, counts):
+    """Subscribe to every channel of the server on ``port`` until ``proc`` ends."""
+    from h7_viewer.ws_client import FoxgloveClient
+
+    deadline = time.monotonic() + 300
+    while True:
+        try:
+            client = FoxgloveClient(f"ws://127.0.0.1:{port}")
+            break
+        except OSError:
+            if proc.poll() is not None or time.monotonic() > deadline:
+                return
+            time.sleep(0.5)
+    try:
+        client.wait_for_channels(["/tf", "/joint_states"], timeout=300)
+        client.receive(1.0)
+        client.subscribe(sorted(client.channels))
+        while proc.poll() is None:
+            for topic, _, _ in client.receive(1.0):
+                counts[topic] = counts.get(topic, 0) + 1
+    except (OSError, TimeoutError):
+        pass
+    finally:
+        client.close()
+
+
+def run_once(live, out_dir):
+    cmd = [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--no-record",
+           "--out", out_dir]
+    port = _free_port() if live else None
+    if live:
+        cmd += ["--live", str(port)]
+    load0 = os.getloadavg()[0]
+    with open(os.path.join(out_dir + ".log"), "w") as log:
+        proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+        counts = {}
+        watcher = None
+        if live:
+            watcher = threading.Thread(target=_watch, args=(port, proc, counts), daemon=True)
+            watcher.start()
+        proc.wait()
+        if watcher is not None:
+            watcher.join(timeout=30)
+    with open(os.path.join(out_dir, "summary.json"), encoding="utf-8") as f:
+        summary = json.load(f)
+    return {"live": live, "rtf": summary.get("real_time_factor"), "fell": summary.get("fell"),
+            "load_before": load0, "load_after": os.getloadavg()[0],
+            "messages_received": sum(counts.values()), "topics_received": len(counts)}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--pairs", type=int, default=2)
+    parser.add_argument("--out", default="out/bench/live_overhead")
+    args = parser.parse_args(argv)
+    os.makedirs(args.out, exist_ok=True)
+    runs = []
+    for k in range(args.pairs):
+        for live in ((False, True) if k % 2 == 0 else (True, False)):
+            r = run_once(live, os.path.join(args.out, f"run{len(runs)}_{'live' if live else 'off'}"))
+            runs.append(r)
+            print(json.dumps(r), file=sys.stderr, flush=True)
+    off = [r["rtf"] for r in runs if not r["live"]]
+    on = [r["rtf"] for r in runs if r["live"]]
+    pair_ratios = []
+    for k in range(0, len(runs), 2):
+        a, b = runs[k], runs[k + 1]
+        live_r, off_r = (a, b) if a["live"] else (b, a)
+        pair_ratios.append(live_r["rtf"] / off_r["rtf"])
+    out = {"rtf_off": off, "rtf_live": on, "rtf_off_median": statistics.median(off),
+           "rtf_live_median": statistics.median(on),
+           "slowdown_median": 1.0 - statistics.median(on) / statistics.median(off),
+           "live_over_off_per_pair": pair_ratios, "cpus": os.cpu_count(), "runs": runs}
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
