@@ -162,3 +162,18 @@ def test_derived_messages_encode_and_decode_with_their_schema(topic):
         assert [mk.ns for mk in decoded.markers][:2] == ["", "footprints"]
     else:
         assert decoded.data.startswith("<?xml")
+
+
+def test_pairs_samples_delivered_out_of_order():
+    # A loaded machine: /joint_states of three ticks arrive before their /odom messages.
+    s = h7_scene(SceneParams(tf_period=0.0))
+    q = hd.reset_pose_array()
+    for k in range(3):
+        assert s.on_joint_states(5 * MS * k, list(hd.JOINT_NAMES), q) == []
+    tf = []
+    for k in range(3):
+        tf += [d.time_ns for d in s.on_odom(5 * MS * k, (0.01 * k, 0, 0.8), (0, 0, 0, 1))
+               if d.topic == "/tf"]
+    assert tf == [0, 5 * MS, 10 * MS]
+    # each /tf took the root pose of its own tick
+    assert s.link_pose("base_link")[0][0] == pytest.approx(0.02)

@@ -18,6 +18,7 @@ The message times are simulated time [ns]; every derived message is stamped with
 it comes from. Inputs are duck-typed message objects (rclpy's or a bag reader's): see ``feed``.
 """
 
+import collections
 import dataclasses
 
 import numpy as np
@@ -57,6 +58,8 @@ class SceneParams:
     tf_period: /tf at most this often [s, sim time] (0: every paired sample).
     marker_period: /walking/markers at most this often [s, sim time].
     pair_tolerance: /joint_states and /odom stamps this close make one sample [s].
+    pair_window: samples of each kept while waiting for the other's (a loaded machine may
+        deliver several /joint_states before the /odom of the first) [messages].
     contact_force: a sole with more vertical force is in the support polygon [N].
     sole_thickness: drawn thickness of a footprint [m].
     zmp_diameter: drawn diameter of a ZMP point [m].
@@ -66,6 +69,7 @@ class SceneParams:
     tf_period: float = 0.02
     marker_period: float = 0.04
     pair_tolerance: float = 5e-4
+    pair_window: int = 64
     contact_force: float = 50.0
     sole_thickness: float = 0.005
     zmp_diameter: float = 0.03
@@ -78,6 +82,8 @@ class SceneParams:
         for name in ("marker_period", "sole_thickness", "zmp_diameter", "line_width"):
             if not getattr(self, name) > 0:
                 raise RecorderError(f"{name} {getattr(self, name)!r} must be > 0")
+        if int(self.pair_window) < 1:
+            raise RecorderError(f"pair_window {self.pair_window!r} must be >= 1")
         if not self.contact_force > 0:
             raise RecorderError(f"contact_force {self.contact_force!r} must be > 0 N")
 
@@ -158,8 +164,8 @@ class Scene:
         self._static = {link: (j.parent, np.array(j.xyz), np.array(j.quat))
                         for j in self.tree.fixed for link in (j.child,)}
         self._started = False
-        self._js = None          # (ns, (n_moving,) q)
-        self._odom = None        # (ns, xyz, quat)
+        self._js_wait = collections.OrderedDict()    # ns -> (n_moving,) q, unpaired
+        self._odom_wait = collections.OrderedDict()  # ns -> (xyz, quat), unpaired
         self._index = None       # joint name order -> tree order
         self._names = None
         self._last_tf = None
@@ -211,8 +217,7 @@ class Scene:
         if q.shape[0] != len(names) or not np.all(np.isfinite(q)):
             self.skipped_joint_states += 1
             return []
-        self._js = (int(ns), q[self._index])
-        return self._try_emit()
+        return self._pair(int(ns), self._js_wait, self._odom_wait, q[self._index], True)
 
     def on_odom(self, ns, xyz, quat):
         """Root (``base_link``) pose in ``odom`` [m], quaternion (x, y, z, w); [Derived]."""
@@ -220,8 +225,8 @@ class Scene:
         n = np.linalg.norm(q)
         if not (np.all(np.isfinite(xyz)) and np.isfinite(n) and n > 0):
             return []
-        self._odom = (int(ns), np.asarray(xyz, float), q / n)
-        return self._try_emit()
+        return self._pair(int(ns), self._odom_wait, self._js_wait,
+                          (np.asarray(xyz, float), q / n), False)
 
     # -- outputs ------------------------------------------------------------------------------
 
@@ -232,12 +237,23 @@ class Scene:
         return [Derived(DESCRIPTION_TOPIC, STRING_TYPE, {"data": self.urdf_text}, int(ns)),
                 Derived(TF_STATIC_TOPIC, TF_TYPE, {"transforms": tf}, int(ns))]
 
-    def _try_emit(self):
-        if self._js is None or self._odom is None:
+    def _pair(self, ns, mine, other, value, is_joints):
+        """Match a sample with the other topic's of the same stamp (either may come first)."""
+        tol = self.params.pair_tolerance * 1e9
+        match = next((k for k in reversed(other) if abs(k - ns) <= tol), None)
+        if match is None:
+            mine[ns] = value
+            while len(mine) > self.params.pair_window:
+                mine.popitem(last=False)
             return []
-        ns = max(self._js[0], self._odom[0])
-        if abs(self._js[0] - self._odom[0]) > self.params.pair_tolerance * 1e9:
-            return []
+        partner = other.pop(match)
+        # older unpaired samples of the other topic will not be matched any more
+        for k in [k for k in other if k < match]:
+            del other[k]
+        q, (xyz, quat) = (value, partner) if is_joints else (partner, value)
+        return self._emit(max(ns, match), q, xyz, quat)
+
+    def _emit(self, ns, q, root_xyz, root_quat):
         out = []
         if not self._started:
             self._started = True
@@ -247,10 +263,10 @@ class Scene:
         if self._last_tf is not None and ns - self._last_tf < self.params.tf_period * 1e9 - 1:
             return out
         self._last_tf = ns
-        transforms = self.tree.moving_transforms(self._js[1])
+        transforms = self.tree.moving_transforms(q)
         self._moving = {c: (p, xyz, quat) for p, c, xyz, quat in transforms}
-        self._root = (self._odom[1], self._odom[2])
-        tf = [_transform(WORLD_FRAME, self.tree.root, self._odom[1], self._odom[2], ns)]
+        self._root = (root_xyz, root_quat)
+        tf = [_transform(WORLD_FRAME, self.tree.root, root_xyz, root_quat, ns)]
         tf += [_transform(p, c, xyz, quat, ns) for p, c, xyz, quat in transforms]
         out.append(Derived(TF_TOPIC, TF_TYPE, {"transforms": tf}, ns))
         if self._last_markers is None or (
