@@ -8,7 +8,8 @@ run) alternately without and with the server, ``--pairs`` times each (alternatin
 change of the machine's load hits both alike), and prints the real-time factors, their
 medians and the slowdown ``1 - rtf_live / rtf_off`` as the last line (JSON). With ``--live``
 a Foxglove WebSocket client (h7_viewer.ws_client) subscribes to every advertised channel, as
-the app with a 3D panel and plots would, and reads until the run ends. The machine's load
+the app with a 3D panel and plots would, and reads (without decoding: the app's work is not
+the server's) until the run ends. The machine's load
 average is recorded before and after each run: on a shared machine the numbers are only
 comparable within a pair.
 """
@@ -34,6 +35,8 @@ def _free_port():
 
 def _watch(port, proc, counts):
     """Subscribe to every channel of the server on ``port`` until ``proc`` ends."""
+    from websockets.exceptions import ConnectionClosed
+
     from h7_viewer.ws_client import FoxgloveClient
 
     deadline = time.monotonic() + 300
@@ -50,9 +53,9 @@ def _watch(port, proc, counts):
         client.receive(1.0)
         client.subscribe(sorted(client.channels))
         while proc.poll() is None:
-            for topic, _, _ in client.receive(1.0):
+            for topic, _, _ in client.receive(1.0, decode=False):
                 counts[topic] = counts.get(topic, 0) + 1
-    except (OSError, TimeoutError):
+    except (OSError, TimeoutError, ConnectionClosed):
         pass
     finally:
         client.close()

@@ -26,6 +26,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
+from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
 from trajectory_manager.recorder import RecorderConfig, encoder_for, log_time_ns, select_topics
 from trajectory_manager.recorder_errors import RecorderError
@@ -151,6 +152,8 @@ class FoxgloveServerNode(Node):
             receive = self.get_clock().now().nanoseconds
             channel.log(bytes(data), log_time=log_time_ns(self._types[topic], data, receive))
         if self.scene is None or topic not in self._classes:
+            return
+        if not self.scene.wants(topic, mcap_schema.header_stamp_ns(data)):
             return
         try:
             derived = self.scene.feed(topic, deserialize_message(data, self._classes[topic]))

@@ -82,8 +82,9 @@ class FoxgloveClient:
             subs.append({"id": sub_id, "channelId": ch["id"]})
         self.ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
 
-    def receive(self, seconds):
-        """[(topic, log time ns, decoded message)] received during ``seconds`` of wall time."""
+    def receive(self, seconds, decode=True):
+        """[(topic, log time ns, decoded message)] received during ``seconds`` of wall time
+        (the payload bytes instead of the message if not ``decode``)."""
         out = []
         deadline = time.monotonic() + seconds
         while True:
@@ -101,8 +102,9 @@ class FoxgloveClient:
                 continue
             sub_id, log_time = struct.unpack_from("<IQ", frame, 1)
             if sub_id in self._decoders:
-                topic, decode = self._decoders[sub_id]
-                out.append((topic, log_time, decode(frame[13:])))
+                topic, decoder = self._decoders[sub_id]
+                payload = frame[13:]
+                out.append((topic, log_time, decoder(payload) if decode else payload))
 
 
 def main(argv=None):

@@ -177,3 +177,31 @@ def test_pairs_samples_delivered_out_of_order():
     assert tf == [0, 5 * MS, 10 * MS]
     # each /tf took the root pose of its own tick
     assert s.link_pose("base_link")[0][0] == pytest.approx(0.02)
+
+
+def test_wants_only_what_can_change_an_output():
+    s = h7_scene(SceneParams(tf_period=0.02, marker_period=0.04))
+    assert s.wants("/joint_states", 0) and s.wants("/zmp/measured", None)
+    _feed_sample(s, 0)  # /tf and markers at 0
+    assert not s.wants("/joint_states", 5 * MS) and not s.wants("/odom", 15 * MS)
+    assert s.wants("/joint_states", 20 * MS) and s.wants("/odom", 20 * MS)
+    assert not s.wants("/l_sole/wrench", 5 * MS)       # next markers at 40 ms
+    assert not s.wants("/l_sole/wrench", 20 * MS)
+    assert s.wants("/l_sole/wrench", 25 * MS) and s.wants("/zmp/desired", 35 * MS)
+    assert s.wants("/walking/footprints", 1 * MS)
+    # feeding only what it wants gives the same /tf and markers times as feeding everything
+    a, b = h7_scene(), h7_scene()
+    out_a, out_b = [], []
+    for k in range(40):
+        ns = 5 * MS * k
+        for scene, out, filt in ((a, out_a, False), (b, out_b, True)):
+            for topic in ("/odom", "/joint_states"):
+                if filt and not scene.wants(topic, ns):
+                    continue
+                if topic == "/odom":
+                    out += [(d.topic, d.time_ns) for d in scene.on_odom(ns, (0, 0, 0.8),
+                                                                         (0, 0, 0, 1))]
+                else:
+                    out += [(d.topic, d.time_ns) for d in scene.on_joint_states(
+                        ns, list(hd.JOINT_NAMES), hd.reset_pose_array())]
+    assert out_a == out_b and len(out_a) > 10

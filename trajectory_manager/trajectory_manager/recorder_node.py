@@ -36,6 +36,7 @@ from rclpy.qos import (
 from rclpy.serialization import deserialize_message
 from rcl_interfaces.msg import SetParametersResult
 
+from . import mcap_schema
 from . import scene as scene_mod
 from .recorder import (
     INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, encoder_for,
@@ -248,6 +249,8 @@ class RecorderNode(Node):
                 throttle_duration_sec=LOG_THROTTLE_S)
 
     def _write_scene(self, topic, data, receive):
+        if not self.scene.wants(topic, mcap_schema.header_stamp_ns(data)):
+            return
         try:
             derived = self.scene.feed(topic, deserialize_message(data, self._classes[topic]))
         except Exception as e:  # noqa: BLE001 - a bad message must not stop the recording

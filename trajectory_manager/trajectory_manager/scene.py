@@ -41,6 +41,10 @@ LATCHED_TOPICS = (TF_STATIC_TOPIC, DESCRIPTION_TOPIC)
 INPUT_TOPICS = ("/joint_states", "/odom", "/walking/footprints", "/zmp/desired",
                 "/zmp/measured", "/l_sole/wrench", "/r_sole/wrench")
 
+#: The markers show the ZMPs and sole forces of the last this long before they are due [s]:
+#: the 100 Hz desired ZMP's period plus a 200 Hz sample.
+MARKER_INPUT_LEAD = 0.015
+
 # visualization_msgs/Marker constants.
 CUBE, SPHERE, LINE_STRIP = 1, 2, 4
 ADD, DELETEALL = 0, 3
@@ -178,6 +182,19 @@ class Scene:
         self.skipped_joint_states = 0
 
     # -- inputs -------------------------------------------------------------------------------
+
+    def wants(self, topic, ns):
+        """False if a message of ``topic`` stamped ``ns`` cannot change any output, so that a
+        node need not deserialize it: joint states and root poses between two /tf samples,
+        ZMPs and wrenches long before the next markers. ``ns`` None: True."""
+        if ns is None or self._last_tf is None:
+            return True
+        p = self.params
+        if topic in ("/joint_states", "/odom"):
+            return ns >= self._last_tf + (p.tf_period - p.pair_tolerance) * 1e9
+        if topic in ("/zmp/desired", "/zmp/measured", "/l_sole/wrench", "/r_sole/wrench"):
+            return ns >= self._last_markers + (p.marker_period - MARKER_INPUT_LEAD) * 1e9
+        return True
 
     def feed(self, topic, msg):
         """Take one message of INPUT_TOPICS (others are ignored); returns [Derived]."""
