@@ -11,7 +11,9 @@ a Foxglove WebSocket client (h7_viewer.ws_client) subscribes to every advertised
 the app with a 3D panel and plots would, and reads (without decoding: the app's work is not
 the server's) until the run ends. The machine's load
 average is recorded before and after each run: on a shared machine the numbers are only
-comparable within a pair.
+comparable within a pair. Also the CPU time of every process of the run: the server's share
+of it is what it takes from the simulation when the machine is CPU-bound (lockstep), whatever
+the other load.
 """
 
 import argparse
@@ -61,6 +63,29 @@ def _watch(port, proc, counts):
         client.close()
 
 
+def _sample_cpu(proc, cpu):
+    """Keep the largest CPU time [s] seen of every process of the run (pid -> (name, s))."""
+    import psutil
+
+    try:
+        root = psutil.Process(proc.pid)
+    except psutil.Error:
+        return
+    while proc.poll() is None:
+        try:
+            procs = [root] + root.children(recursive=True)
+        except psutil.Error:
+            break
+        for p in procs:
+            try:
+                t = p.cpu_times()
+                name = " ".join(p.cmdline()[1:4])
+            except psutil.Error:
+                continue
+            cpu[p.pid] = (name, max(cpu.get(p.pid, ("", 0.0))[1], t.user + t.system))
+        time.sleep(0.5)
+
+
 def run_once(live, out_dir):
     cmd = [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--no-record",
            "--out", out_dir]
@@ -70,17 +95,24 @@ def run_once(live, out_dir):
     load0 = os.getloadavg()[0]
     with open(os.path.join(out_dir + ".log"), "w") as log:
         proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
-        counts = {}
+        counts, cpu = {}, {}
+        sampler = threading.Thread(target=_sample_cpu, args=(proc, cpu), daemon=True)
+        sampler.start()
         watcher = None
         if live:
             watcher = threading.Thread(target=_watch, args=(port, proc, counts), daemon=True)
             watcher.start()
         proc.wait()
+        sampler.join(timeout=10)
         if watcher is not None:
             watcher.join(timeout=30)
     with open(os.path.join(out_dir, "summary.json"), encoding="utf-8") as f:
         summary = json.load(f)
+    total = sum(c for _, c in cpu.values())
+    server = sum(c for n, c in cpu.values() if "foxglove_node" in n)
     return {"live": live, "rtf": summary.get("real_time_factor"), "fell": summary.get("fell"),
+            "sim_s": summary.get("sim_time_s"), "cpu_s_total": total, "cpu_s_server": server,
+            "server_cpu_share": server / total if total else None,
             "load_before": load0, "load_after": os.getloadavg()[0],
             "messages_received": sum(counts.values()), "topics_received": len(counts)}
 
@@ -104,7 +136,8 @@ def main(argv=None):
         a, b = runs[k], runs[k + 1]
         live_r, off_r = (a, b) if a["live"] else (b, a)
         pair_ratios.append(live_r["rtf"] / off_r["rtf"])
-    out = {"rtf_off": off, "rtf_live": on, "rtf_off_median": statistics.median(off),
+    shares = [r["server_cpu_share"] for r in runs if r["live"]]
+    out = {"server_cpu_share_of_the_run": shares, "rtf_off": off, "rtf_live": on, "rtf_off_median": statistics.median(off),
            "rtf_live_median": statistics.median(on),
            "slowdown_median": 1.0 - statistics.median(on) / statistics.median(off),
            "live_over_off_per_pair": pair_ratios, "cpus": os.cpu_count(), "runs": runs}
