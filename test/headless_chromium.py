@@ -2,8 +2,9 @@
 
 Chromium's own ``--screenshot`` shoots at the load event (before a page fed over a WebSocket
 has drawn anything) or, with a virtual time budget, never finishes on a page that keeps
-receiving. So the browser is started with a DevTools port, the page is given ``settle``
-seconds to draw, and ``Page.captureScreenshot`` takes the picture.
+receiving. So the browser is started with a DevTools port, the page is polled until a
+JavaScript condition (``ready``: for meshcat, the robot's objects are in the scene) holds,
+given ``settle`` more seconds to draw, and ``Page.captureScreenshot`` takes the picture.
 
 Headless Chromium as root on a server needs no sandbox, no GPU (WebGL through SwiftShader), no
 network of its own and a fresh profile: CHROMIUM_FLAGS.
@@ -51,8 +52,9 @@ def _page_socket(port, timeout):
         time.sleep(0.3)
 
 
-def screenshot(url, path, size=(640, 480), settle=4.0, timeout=120.0):
-    """Load ``url``, wait ``settle`` s [wall], write a PNG of ``size`` (w, h) to ``path``."""
+def screenshot(url, path, size=(640, 480), ready="true", settle=2.0, timeout=180.0):
+    """Load ``url``, wait until the JavaScript expression ``ready`` is true and ``settle`` s
+    more [wall], write a PNG of ``size`` (w, h) to ``path``. TimeoutError if never ready."""
     chromium = chromium_path()
     if not chromium:
         raise FileNotFoundError("chromium is not installed (apt-get install chromium)")
@@ -78,6 +80,15 @@ def screenshot(url, path, size=(640, 480), settle=4.0, timeout=120.0):
 
             call("Emulation.setDeviceMetricsOverride", width=size[0], height=size[1],
                  deviceScaleFactor=1, mobile=False)
+            deadline = time.monotonic() + timeout
+            while True:
+                result = call("Runtime.evaluate", expression=f"Boolean({ready})",
+                              returnByValue=True).get("result", {})
+                if result.get("value") is True:
+                    break
+                if time.monotonic() > deadline:
+                    raise TimeoutError(f"{url}: {ready!r} never became true")
+                time.sleep(0.5)
             time.sleep(settle)
             data = call("Page.captureScreenshot", format="png")["data"]
         with open(path, "wb") as f:

@@ -4,7 +4,8 @@ One short walk (``walking_demo --short --live PORT --view``, real node processes
 
 - a Foxglove WebSocket client (h7_viewer/ws_client.py: the Foxglove WebSocket protocol,
   decoded with the advertised ros2msg schemas) subscribes to /tf and /joint_states mid-walk
-  and checks their rates (in simulated time) and contents, and gets the latched /tf_static and
+  and checks their rates (in simulated time: 50 Hz each, the server's max_rate and tf_period)
+  and contents, and gets the latched /tf_static and
   /robot_description although it subscribed late;
 - headless Chromium loads the meshcat browser view mid-walk and takes a screenshot, whose
   pixels where the robot stands must show the robot;
@@ -31,11 +32,13 @@ from headless_chromium import screenshot
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCREEN = (640, 480)
+MESHCAT_READY = ("typeof viewer !== 'undefined' && viewer.scene.getObjectByName('l_foot_link')"
+                 " && viewer.scene.getObjectByName('footprints')")
 #: Mid-walk: the root has moved this far forward [m] when the views are checked.
 MID_WALK_X = 0.1
-#: Nominal rates in simulated time [Hz]: /joint_states (h7_sim_bridge state_rate), /tf
-#: (1 / tf_period).
-JOINT_STATES_HZ, TF_HZ = 200.0, 50.0
+#: Rates served in simulated time [Hz]: /joint_states (h7_sim_bridge state_rate 200 Hz,
+#: forwarded at the server's max_rate), /tf (1 / tf_period).
+JOINT_STATES_HZ, TF_HZ = 50.0, 50.0
 #: Generous bounds on wall time for start-up and the run on a loaded machine [s] (failsafes,
 #: not assertions).
 START_TIMEOUT, RUN_TIMEOUT = 240.0, 900.0
@@ -104,7 +107,8 @@ def walk(tmp_path_factory):
         with open(out / "view_url.txt", encoding="utf-8") as f:
             url = f.read().strip()
         got["url"] = url
-        screenshot(url, str(out / "browser_view.png"), SCREEN)
+        # ready when the page's meshcat viewer holds the robot's links and footprints
+        screenshot(url, str(out / "browser_view.png"), SCREEN, ready=MESHCAT_READY)
         if os.environ.get("H7_SAVE_BROWSER_VIEW"):
             shutil.copy(out / "browser_view.png", os.environ["H7_SAVE_BROWSER_VIEW"])
         got["returncode"] = proc.wait(timeout=RUN_TIMEOUT)
@@ -134,7 +138,7 @@ def _series(walk, topic):
 
 def test_live_joint_states_and_tf_arrive_at_their_rates_and_decode(walk):
     js, tf = _series(walk, "/joint_states"), _series(walk, "/tf")
-    assert len(js) > 100 and len(tf) > 25, (len(js), len(tf), walk["status"])
+    assert len(js) > 25 and len(tf) > 25, (len(js), len(tf), walk["status"])
     for series, hz in ((js, JOINT_STATES_HZ), (tf, TF_HZ)):
         stamps = np.array([_stamp(m.header if hasattr(m, "header") else m.transforms[0].header)
                            for _, m in series])

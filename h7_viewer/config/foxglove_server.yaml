@@ -30,6 +30,9 @@ foxglove_server:
     discovery_period: 0.25
     # Subscription history depth [messages]: room for 200 Hz samples while the machine is busy.
     queue_depth: 200
+    # Each forwarded topic at most this often [Hz, message time]; 0 = every message. The
+    # derived topics keep their own periods (tf_period, marker_period).
+    max_rate: 50.0
     # Latched messages (/tf_static, /robot_description) go again to a new subscriber within
     # this period [s, wall].
     latch_period: 0.2

@@ -4,7 +4,9 @@ What foxglove_bridge does for a C++ ROS system, in Python with ``foxglove-sdk``:
 app connected to ``ws://<host>:8765`` sees
 
 - the walking topics (``LiveConfig.topics``), forwarded as the CDR bytes that arrive (raw
-  subscriptions, nothing re-encoded), each channel with its ros2msg schema;
+  subscriptions, nothing re-encoded), each channel with its ros2msg schema, at most
+  ``max_rate`` per topic in message time (50 Hz: a screen shows no more, and every forwarded
+  message costs the machine that runs the simulation);
 - ``/tf``, ``/tf_static``, ``/robot_description`` and ``/walking/markers``, derived by
   ``trajectory_manager.scene`` exactly as the recorder writes them into the bag.
 
@@ -32,7 +34,7 @@ from trajectory_manager.recorder import RecorderConfig, encoder_for, log_time_ns
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.recorder_node import message_class
 
-from .live import LatchedCache, LiveConfig, channel_schema
+from .live import LatchedCache, LiveConfig, RateLimit, channel_schema
 
 NODE_NAME = "foxglove_server"
 LOG_THROTTLE_S = 5.0
@@ -62,6 +64,7 @@ class FoxgloveServerNode(Node):
         self.declare_parameter("topics", list(d.topics))
         self.declare_parameter("discovery_period", d.discovery_period)
         self.declare_parameter("queue_depth", d.queue_depth)
+        self.declare_parameter("max_rate", d.max_rate)
         self.declare_parameter("latch_period", d.latch_period)
         self.declare_parameter("scene", d.scene)
         self.declare_parameter("tf_period", sp.tf_period)
@@ -73,6 +76,7 @@ class FoxgloveServerNode(Node):
             topics=tuple(g("topics").value or ()),
             discovery_period=float(g("discovery_period").value),
             queue_depth=int(g("queue_depth").value),
+            max_rate=float(g("max_rate").value),
             latch_period=float(g("latch_period").value), scene=bool(g("scene").value),
             scene_params=scene_mod.SceneParams(
                 tf_period=float(g("tf_period").value),
@@ -88,12 +92,14 @@ class FoxgloveServerNode(Node):
         self._subscriptions_by_topic = {}
         self._skipped = set()
         self._encoders = {}
+        self._throttle = RateLimit(self.config.max_rate)
         self.scene = None
         if self.config.scene:
             self.scene = scene_mod.h7_scene(self.config.scene_params)
             for topic, type_name in scene_mod.DERIVED_TOPICS.items():
                 self._channel(topic, type_name)
-                self._encoders[topic] = encoder_for(type_name)
+                self._encoders[topic] = (scene_mod.encode_tf if type_name == scene_mod.TF_TYPE
+                                         else encoder_for(type_name))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.config.discovery_period, self._discover, clock=steady)
         self.create_timer(self.config.latch_period, self._send_latched, clock=steady)
@@ -150,7 +156,9 @@ class FoxgloveServerNode(Node):
         channel = self._channels[topic]
         if channel.has_sinks():
             receive = self.get_clock().now().nanoseconds
-            channel.log(bytes(data), log_time=log_time_ns(self._types[topic], data, receive))
+            stamp = log_time_ns(self._types[topic], data, receive)
+            if self._throttle.take(topic, stamp):
+                channel.log(bytes(data), log_time=stamp)
         if self.scene is None or topic not in self._classes:
             return
         if not self.scene.wants(topic, mcap_schema.header_stamp_ns(data)):

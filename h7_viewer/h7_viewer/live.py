@@ -33,6 +33,8 @@ class LiveConfig:
     discovery_period: how often the graph is checked for new topics [s, wall].
     queue_depth: subscription history depth [messages]: a loaded machine delays the node's
         callbacks, and a shallow queue would then drop 200 Hz samples.
+    max_rate: forward at most this many messages per second of message time per topic [Hz]
+        (0: all); the derived topics have their own periods.
     latch_period: how often latched messages are sent again to new subscribers [s, wall].
     scene: also serve /tf, /tf_static, /robot_description and /walking/markers.
     scene_params: SceneParams (tf and marker periods, contact force).
@@ -43,6 +45,7 @@ class LiveConfig:
     topics: tuple = VIEW_TOPICS
     discovery_period: float = 0.25
     queue_depth: int = 200
+    max_rate: float = 50.0
     latch_period: float = 0.2
     scene: bool = True
     scene_params: SceneParams = SceneParams()
@@ -50,6 +53,8 @@ class LiveConfig:
     def __post_init__(self):
         if not 0 <= int(self.port) <= 65535:
             raise RecorderError(f"port {self.port!r} must be in 0..65535")
+        if not self.max_rate >= 0:
+            raise RecorderError(f"max_rate {self.max_rate!r} must be >= 0 Hz")
         if int(self.queue_depth) < 1:
             raise RecorderError(f"queue_depth {self.queue_depth!r} must be >= 1")
         for name in ("discovery_period", "latch_period"):
@@ -58,6 +63,27 @@ class LiveConfig:
         for t in self.topics:
             if not isinstance(t, str) or not t.startswith("/"):
                 raise RecorderError(f"topic {t!r} must be an absolute name ('/...')")
+
+
+class RateLimit:
+    """At most ``rate`` messages per second of message time per topic (0: no limit).
+
+    A message is taken if its time is at least one period after the last taken one's (less
+    half a millisecond, so that a 200 Hz stream decimates to an exact 50 Hz), or earlier than
+    it (a restarted clock).
+    """
+
+    def __init__(self, rate):
+        self.period_ns = 1e9 / rate if rate > 0 else 0.0
+        self._last = {}
+
+    def take(self, topic, time_ns):
+        last = self._last.get(topic)
+        if (self.period_ns and last is not None and last <= time_ns
+                < last + self.period_ns - 500_000):
+            return False
+        self._last[topic] = time_ns
+        return True
 
 
 def channel_schema(type_name):

@@ -76,16 +76,17 @@ def test_serves_joint_states_tf_and_the_latched_description(server):
     by = {}
     for topic, t, m in got:
         by.setdefault(topic, []).append((t, m))
-    assert len(by["/joint_states"]) > 20 and len(by["/tf"]) > 5
+    assert len(by["/joint_states"]) > 5 and len(by["/tf"]) > 5
+    # both at most 50 Hz of message time (max_rate, tf_period) out of 200 Hz published
+    for topic in ("/joint_states", "/tf"):
+        times = [t for t, _ in by[topic]]
+        assert min(b - a for a, b in zip(times, times[1:])) >= 20_000_000 - 500_000, topic
     t, js = by["/joint_states"][-1]
     assert t == js.header.stamp.sec * 1_000_000_000 + js.header.stamp.nanosec
     assert list(js.name) == list(hd.JOINT_NAMES)
     t, tf = by["/tf"][-1]
     root = tf.transforms[0]
     assert (root.header.frame_id, root.child_frame_id) == ("odom", "base_link")
-    # /tf at most every tf_period (20 ms) in message time
-    times = [t for t, _ in by["/tf"]]
-    assert min(b - a for a, b in zip(times, times[1:])) >= 20_000_000 - 1
     # the latched ones were sent before this client subscribed, and came again
     with open(hd.urdf_path(), encoding="utf-8") as f:
         assert by["/robot_description"][0][1].data == f.read()

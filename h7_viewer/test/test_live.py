@@ -20,6 +20,7 @@ def test_config_file_documents_the_defaults():
     assert (p["host"], p["port"], tuple(p["topics"])) == (d.host, d.port, d.topics)
     assert (p["discovery_period"], p["queue_depth"], p["latch_period"], p["scene"]) == (
         d.discovery_period, d.queue_depth, d.latch_period, d.scene)
+    assert p["max_rate"] == d.max_rate
     sp = d.scene_params
     assert (p["tf_period"], p["marker_period"], p["contact_force"]) == (
         sp.tf_period, sp.marker_period, sp.contact_force)
@@ -29,7 +30,7 @@ def test_config_file_documents_the_defaults():
 
 @pytest.mark.parametrize("kwargs, words", [
     ({"port": 70000}, "port"), ({"queue_depth": 0}, "queue_depth"),
-    ({"latch_period": 0.0}, "latch_period"), ({"topics": ("no_slash",)}, "absolute"),
+    ({"latch_period": 0.0}, "latch_period"), ({"max_rate": -1.0}, "max_rate"), ({"topics": ("no_slash",)}, "absolute"),
 ])
 def test_bad_config_raises(kwargs, words):
     with pytest.raises(RecorderError, match=words):
@@ -41,6 +42,17 @@ def test_channel_schema_is_the_ros2msg_text():
     assert name == "tf2_msgs/msg/TFMessage"
     assert data.decode().startswith("geometry_msgs/TransformStamped[] transforms")
     assert b"MSG: geometry_msgs/Transform" in data
+
+
+def test_rate_limit_decimates_by_message_time():
+    from h7_viewer.live import RateLimit
+
+    r = RateLimit(50.0)
+    taken = [k for k in range(0, 200_000_001, 5_000_000) if r.take("/joint_states", k)]
+    assert taken == list(range(0, 200_000_001, 20_000_000))
+    assert r.take("/imu", 5_000_000)              # topics are independent
+    assert r.take("/joint_states", 1_000_000)     # time went back (a new run): taken
+    assert all(RateLimit(0).take("/x", 0) for _ in range(3))
 
 
 def test_latched_messages_go_again_once_per_subscription():

@@ -205,3 +205,16 @@ def test_wants_only_what_can_change_an_output():
                     out += [(d.topic, d.time_ns) for d in scene.on_joint_states(
                         ns, list(hd.JOINT_NAMES), hd.reset_pose_array())]
     assert out_a == out_b and len(out_a) > 10
+
+
+@pytest.mark.parametrize("topic", ["/tf", "/tf_static"])
+def test_fast_tf_encoder_gives_the_dynamic_encoders_bytes(topic):
+    from trajectory_manager.scene import encode_tf
+
+    s = h7_scene()
+    rng = np.random.default_rng(3)
+    q = hd.reset_pose_array() + rng.normal(0, 0.1, 36)
+    d = {x.topic: x for x in _feed_sample(s, 1_234_567_891, q, base=(0.1, -0.2, 0.7),
+                                          quat=(0.1, 0.0, 0.2, 0.97))}[topic]
+    assert encode_tf(d.message) == encoder_for(d.type_name)(d.message)
+    assert encode_tf({"transforms": []}) == encoder_for(d.type_name)({"transforms": []})

@@ -130,7 +130,9 @@ class RecorderNode(Node):
             for topic, type_name in scene_mod.DERIVED_TOPICS.items():
                 self.writer.add_topic(topic, type_name, [
                     latched if topic in scene_mod.LATCHED_TOPICS else QosProfile()])
-                self._scene_encoders[topic] = encoder_for(type_name)
+                self._scene_encoders[topic] = (scene_mod.encode_tf
+                                               if type_name == scene_mod.TF_TYPE
+                                               else encoder_for(type_name))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._flush_timer = self.create_timer(
             self.config.writer.flush_period, self._on_flush_timer, clock=steady)

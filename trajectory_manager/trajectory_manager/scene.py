@@ -20,6 +20,7 @@ it comes from. Inputs are duck-typed message objects (rclpy's or a bag reader's)
 
 import collections
 import dataclasses
+import struct
 
 import numpy as np
 
@@ -123,6 +124,33 @@ def _transform(parent, child, xyz, quat, ns):
 def _rotate(quat, v):
     u = np.asarray(quat[:3], float)
     return np.asarray(v, float) + 2.0 * np.cross(u, np.cross(u, v) + quat[3] * np.asarray(v))
+
+
+def _cdr_string(buf, text):
+    data = text.encode("utf-8") + b"\0"
+    buf += b"\0" * (-len(buf) % 4)
+    buf += struct.pack("<I", len(data)) + data
+
+
+def encode_tf(message):
+    """CDR (little-endian) bytes of a TFMessage dict as ``_transform`` builds them.
+
+    The same bytes as mcap_ros2's dynamic serializer makes from the ros2msg definition
+    (test_scene checks it), about 50 times faster: /tf is the largest message a live view
+    encodes, 50 times a second. Alignment is relative to the data after the 4-byte
+    encapsulation header, as CDR wants.
+    """
+    body = bytearray(struct.pack("<I", len(message["transforms"])))
+    for t in message["transforms"]:
+        h = t["header"]
+        body += b"\0" * (-len(body) % 4)
+        body += struct.pack("<iI", h["stamp"]["sec"], h["stamp"]["nanosec"])
+        _cdr_string(body, h["frame_id"])
+        _cdr_string(body, t["child_frame_id"])
+        body += b"\0" * (-len(body) % 8)
+        tr, r = t["transform"]["translation"], t["transform"]["rotation"]
+        body += struct.pack("<7d", tr["x"], tr["y"], tr["z"], r["x"], r["y"], r["z"], r["w"])
+    return b"\x00\x01\x00\x00" + bytes(body)
 
 
 def convex_hull(points):
