@@ -9,11 +9,12 @@ foxglove_server:
     host: 127.0.0.1
     # TCP port (foxglove_bridge's): connect the Foxglove app to ws://<host>:8765.
     port: 8765
-    # DDS topics forwarded as they arrive (CDR bytes with their ros2msg schemas).
+    # DDS topics forwarded as they arrive (CDR bytes with their ros2msg schemas). /imu and
+    # /walking/executed are left out (200 and 100 Hz: each message costs the simulation's
+    # machine); add them to see them.
     topics:
       - /joint_states
       - /odom
-      - /imu
       - /zmp/desired
       - /zmp/measured
       - /l_sole/wrench
@@ -23,7 +24,6 @@ foxglove_server:
       - /walking/desired_zmp
       - /walking/root_trajectory
       - /walking/phase
-      - /walking/executed
       - /cmd_vel
       - /diagnostics
     # How often the graph is checked for new topics [s, wall].

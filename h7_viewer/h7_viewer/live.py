@@ -13,13 +13,15 @@ from trajectory_manager import mcap_schema
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.scene import SceneParams
 
-#: The walking topics worth watching live (the 1 kHz /clock and the big trajectory messages
-#: are left out: they cost the machine and no panel draws them).
+#: The walking topics worth watching live: what the scene needs and the layout plots. Left
+#: out: the 1 kHz /clock, the big trajectory messages, and the 200 Hz /imu and 100 Hz
+#: /walking/executed (every message the node takes costs the simulation's machine; add them
+#: to ``topics`` to see them).
 VIEW_TOPICS = (
-    "/joint_states", "/odom", "/imu", "/zmp/desired", "/zmp/measured", "/l_sole/wrench",
+    "/joint_states", "/odom", "/zmp/desired", "/zmp/measured", "/l_sole/wrench",
     "/r_sole/wrench", "/walking/footprints", "/walking/planned_footprints",
-    "/walking/desired_zmp", "/walking/root_trajectory", "/walking/phase", "/walking/executed",
-    "/cmd_vel", "/diagnostics",
+    "/walking/desired_zmp", "/walking/root_trajectory", "/walking/phase", "/cmd_vel",
+    "/diagnostics",
 )
 
 
