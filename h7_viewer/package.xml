@@ -15,10 +15,11 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <!-- PyPI only (requirements/requirements.txt): foxglove-sdk, meshcat -->
+  <exec_depend>python3-websockets</exec_depend>
+  <!-- PyPI only (requirements/requirements.txt): foxglove-sdk, meshcat, mcap-ros2-support -->
 
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-websockets</test_depend>
+  <test_depend>python3-pil</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
