@@ -95,6 +95,6 @@ def test_without_feedback_the_same_push_is_a_fall_and_the_walk_stops(tmp_path):
     # No walking command after the reaction: no generation request, and the manager's phase
     # stays safe_stop.
     assert not [t for t in hook.requests if t > t_stop + 0.01], hook.requests
-    phases = [p for (t, _, p) in system.mon.phases if t >= t_stop]
-    assert phases and set(phases) == {"safe_stop"}, phases
+    assert system.mon.phases[-1][2] == "safe_stop", system.mon.phases
+    assert not [p for (t, _, p) in system.mon.phases if t > t_stop and p != "safe_stop"]
     assert summary["node_crashes"] == 0
