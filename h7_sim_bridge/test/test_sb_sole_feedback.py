@@ -10,6 +10,7 @@ from h7_sim_bridge.config import SimConfig
 from h7_sim_bridge.errors import InvalidConfig
 from h7_sim_bridge.pybullet_backend import PyBulletBackend
 from h7_sim_bridge.sole_feedback import SoleFeedback, SoleFeedbackGains, sole_tilt
+from online_balancer import BalancerGains
 
 
 def _rot(roll=0.0, pitch=0.0, yaw=0.0):
@@ -76,7 +77,8 @@ def test_bad_gains_are_rejected(field, value):
 
 def _hung_in_the_air(gain, roll=0.08, pitch=0.05, ticks=400):
     """Sole tilts [rad] (2, 2) after ``ticks`` with the base held tilted in the air."""
-    b = PyBulletBackend(SimConfig(sole_feedback=SoleFeedbackGains(gain=gain)))
+    b = PyBulletBackend(SimConfig(balancer=BalancerGains(enabled=False),
+                                  sole_feedback=SoleFeedbackGains(gain=gain)))
     try:
         b.reset(base_position=(0.0, 0.0, 3.0),
                 base_orientation=p.getQuaternionFromEuler((roll, pitch, 0.0)))
