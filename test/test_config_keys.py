@@ -36,6 +36,11 @@ NODES = {
         ("trajectory_manager.recorder_node", "RecorderNode", None),
     ("h7_sim_bridge", "h7_sim_bridge.yaml"):
         ("h7_sim_bridge.node", "SimBridgeNode", {}),
+    # The live server binds its port at start-up: any free one here.
+    ("h7_viewer", "foxglove_server.yaml"):
+        ("h7_viewer.foxglove_node", "FoxgloveServerNode", {"port": 0}),
+    ("h7_viewer", "meshcat_view.yaml"):
+        ("h7_viewer.meshcat_node", "MeshcatViewNode", {}),
 }
 #: Declared by rclpy itself on every node.
 IMPLICIT = {"use_sim_time", "start_type_description_service"}
@@ -85,11 +90,13 @@ def test_config_keys_and_defaults_match_the_node(pkg, name, path, context, tmp_p
         data = yaml.safe_load(f)
     (key,) = [k for k, v in data.items() if isinstance(v, dict) and "ros__parameters" in v]
     params = flatten(data[key]["ros__parameters"])
+    from rclpy.parameter import Parameter
     kwargs = {"context": context}
     if overrides is None:   # the recorder opens its output file at start-up
-        from rclpy.parameter import Parameter
         kwargs["parameter_overrides"] = [
             Parameter("output", value=str(tmp_path / "probe.mcap"))]
+    elif overrides:
+        kwargs["parameter_overrides"] = [Parameter(k, value=v) for k, v in overrides.items()]
     node = cls(**kwargs)
     try:
         assert node.get_name() == key, f"{name} is keyed {key!r}, the node is {node.get_name()!r}"
@@ -97,7 +104,7 @@ def test_config_keys_and_defaults_match_the_node(pkg, name, path, context, tmp_p
         in_file = set(params) - IMPLICIT
         assert in_file - declared == set(), f"{name}: not parameters of {key}"
         assert declared - in_file == set(), f"{name}: parameters of {key} not documented"
-        skip = {"output"} if overrides is None else set()
+        skip = {"output"} if overrides is None else set(overrides)
         wrong = {p: (params[p], node.get_parameter(p).value) for p in in_file - skip
                  if not _same(params[p], node.get_parameter(p).value)}
         assert wrong == {}, f"{name}: file value != code default: {wrong}"
