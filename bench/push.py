@@ -53,9 +53,10 @@ def controller_config(name):
         return SimConfig(balancer=BalancerGains(enabled=False),
                          sole_feedback=SoleFeedbackGains(gain=0.0))
     if name == "balancer":
-        return SimConfig()
+        return SimConfig(balancer=BalancerGains(enabled=True))
     if name == "balancer_model_error":
-        return SimConfig(model_error=preset("realistic", seed=1))
+        return SimConfig(balancer=BalancerGains(enabled=True),
+                         model_error=preset("realistic", seed=1))
     raise ValueError(f"unknown controller {name!r}")
 
 

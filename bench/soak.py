@@ -383,7 +383,7 @@ def main(argv=None):
     parser.add_argument("--window", type=float, nargs=2, metavar=("T0", "T1"),
                         help="replay only the segments of [T0, T1] s of the scenario, from "
                              "standing (to reproduce what a long run found)")
-    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="balancer",
+    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="sole",
                         help="robot-side feedback (walking_demo.FEEDBACK)")
     parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
                         help="simulated robot different from the model (seeded by --seed)")

@@ -57,7 +57,7 @@ h7_sim_bridge:
     # online_balancer/config/online_balancer.yaml documents every gain). enabled: false =
     # pure playback of the references (the sole_feedback above then runs if its gain > 0).
     balancer:
-      enabled: true
+      enabled: false           # not yet the default: see README "Balance and disturbances"
       dcm_gain: 2.0            # commanded ZMP = reference + dcm_gain x DCM error
       dcm_filter_hz: 20.0      # [Hz] low-pass of the CoM velocity error
       dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)

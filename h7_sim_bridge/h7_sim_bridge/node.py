@@ -82,7 +82,7 @@ _DEFAULTS = {
     "balancer_rate": 100.0,
     "balancer_reference_max_gap": 0.05,
     "model_error.preset": "none",
-    **{f"balancer.{f.name}": f.default for f in fields(BalancerGains)},
+    **{f"balancer.{f.name}": getattr(SimConfig().balancer, f.name) for f in fields(BalancerGains)},
     **{f"model_error.{f.name}": f.default for f in fields(ModelError)},
 }
 #: Parameters fixed at start (changing them needs a restart).

@@ -594,13 +594,13 @@ def upper_body_summary(mon):
 
 #: Robot-side feedback choices of the demo and the soak: the sim bridge parameters they set.
 FEEDBACK = {
-    "balancer": {},                                                  # the default: on
+    "balancer": {"balancer.enabled": True},                          # the Online Balancer
     "sole": {"balancer.enabled": False},                             # the sole feedback alone
     "none": {"balancer.enabled": False, "sole_feedback.gain": 0.0},  # pure playback
 }
 
 
-def sim_params(feedback="balancer", model_error="none", seed=0):
+def sim_params(feedback="sole", model_error="none", seed=0):
     """extra_params for run(): the robot-side ``feedback`` (FEEDBACK) and the simulator's
     model error preset (h7_sim_bridge.model_error.PRESETS) with its seed."""
     params = dict(FEEDBACK[feedback])
@@ -721,9 +721,9 @@ def main(argv=None):
                         help="which script (see the module docstring)")
     parser.add_argument("--video", action="store_true",
                         help="also write walk.gif (replay of the bag, PyBullet TinyRenderer)")
-    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="balancer",
-                        help="robot-side feedback: the Online Balancer (default), the sole "
-                             "feedback alone, or none (open-loop playback)")
+    parser.add_argument("--feedback", choices=sorted(FEEDBACK), default="sole",
+                        help="robot-side feedback: the Online Balancer, the sole feedback "
+                             "alone (default), or none (open-loop playback)")
     parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
                         help="simulated robot different from the model (model_error.py)")
     parser.add_argument("--model-error-seed", type=int, default=0)

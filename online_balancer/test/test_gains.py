@@ -23,7 +23,10 @@ def test_sim_bridge_yaml_declares_the_same_balancer_defaults():
                         "h7_sim_bridge.yaml")
     with open(path) as f:
         params = yaml.safe_load(f)["h7_sim_bridge"]["ros__parameters"]["balancer"]
-    assert params == {f.name: f.default for f in dataclasses.fields(BalancerGains)}
+    # The simulated robot switches it on or off itself; every gain is the core's.
+    params.pop("enabled")
+    assert params == {f.name: f.default for f in dataclasses.fields(BalancerGains)
+                      if f.name != "enabled"}
 
 
 @pytest.mark.parametrize("field,value", [("dcm_gain", -1.0), ("damping_gain", float("nan")),

@@ -249,7 +249,11 @@ def test_node_requests_splices_streams_and_survives_bad_input(harness):
     h.pub_info.publish(DiagnosticStatus(level=bytes([9]), values=[
         KeyValue(key="start_time", value="banana")]))                    # garbage info
     h.wait_for(lambda: len(h.decisions("not_requested")) >= 2, "not_requested reports")
-    assert "g6" in [d["trajectory_id"] for d in h.decisions("not_requested")]
+    # g6's trajectory and info race on two topics: the half that comes first is dropped (its
+    # id is known only if the info came first), and the other half is then ignored.
+    g6 = [d for d in h.decisions("not_requested")
+          if abs(float(d["start_time"]) - (t2c + 5.0)) < 1e-6]
+    assert g6 and g6[0]["trajectory_id"] in ("g6", ""), h.decisions("not_requested")
     assert proc.poll() is None
 
     # The executed references follow g1 exactly, with the reset pose before its start.
