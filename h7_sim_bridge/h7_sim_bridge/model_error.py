@@ -165,6 +165,13 @@ class SensorNoise:
         """(roll, pitch) error [rad] of the IMU attitude this sample."""
         return self.imu_bias + self.rng.normal(0.0, self.e.imu_noise, 2)
 
+    def imu_rates(self, angular_velocity, linear_acceleration):
+        """Gyro [rad/s] and accelerometer [m/s^2] readings (3,) each with their noise."""
+        if self.e.gyro_noise == 0.0 and self.e.accel_noise == 0.0:
+            return angular_velocity, linear_acceleration
+        return (angular_velocity + self.rng.normal(0.0, self.e.gyro_noise, 3),
+                linear_acceleration + self.rng.normal(0.0, self.e.accel_noise, 3))
+
     def wrench(self, forces, torques):
         if self.e.force_noise == 0.0 and self.e.force_bias == 0.0 and \
                 self.e.torque_noise == 0.0 and self.e.torque_bias == 0.0:

@@ -589,6 +589,7 @@ class PyBulletBackend(SimBackend):
         zmp, valid = measured_zmp(sole_pos, sole_orn, forces, torques,
                                   ground_height=cp.ground_height,
                                   min_normal_force=cp.min_normal_force)
+        gyro, accel = self._noise.imu_rates(imu_rot.T @ omega, imu_rot.T @ specific_force)
         legs, other = self._self_contacts()
         fall = check_fall(base_pos[2], self._standing_height, base_orn, ground, legs,
                           self.config.fall)
@@ -596,8 +597,8 @@ class PyBulletBackend(SimBackend):
             time=self.time, joint_positions=q, joint_velocities=dq, joint_efforts=tau,
             base_position=base_pos, base_orientation=base_orn,
             base_linear_velocity=base_vel, base_angular_velocity=omega,
-            imu_orientation=imu_orn, imu_angular_velocity=imu_rot.T @ omega,
-            imu_linear_acceleration=imu_rot.T @ specific_force,
+            imu_orientation=imu_orn, imu_angular_velocity=gyro,
+            imu_linear_acceleration=accel,
             sole_positions=sole_pos, sole_orientations=sole_orn,
             sole_forces=forces, sole_torques=torques,
             foot_contact=forces[:, 2] > cp.min_normal_force,

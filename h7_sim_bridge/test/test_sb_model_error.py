@@ -73,3 +73,20 @@ def test_bad_model_error_is_refused(kw):
 def test_unknown_preset_is_refused():
     with pytest.raises(InvalidConfig, match="realistic"):
         preset("pessimistic")
+
+
+def test_gyro_and_accelerometer_noise_reach_the_observation():
+    quiet = PyBulletBackend(SimConfig())
+    noisy = PyBulletBackend(SimConfig(model_error=ModelError(gyro_noise=0.01, accel_noise=0.05)))
+    try:
+        for b in (quiet, noisy):
+            b.reset()
+            b.step(50)
+        g = np.array([noisy.observe().imu_angular_velocity for _ in range(200)])
+        a = np.array([noisy.observe().imu_linear_acceleration for _ in range(200)])
+        assert 0.005 < g.std(axis=0).mean() < 0.02 and 0.025 < a.std(axis=0).mean() < 0.1
+        q = np.array([quiet.observe().imu_angular_velocity for _ in range(20)])
+        assert q.std(axis=0).max() < 1e-12          # no noise: the same reading each time
+    finally:
+        quiet.close()
+        noisy.close()
