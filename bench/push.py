@@ -6,9 +6,13 @@ for each controller.
 A walk forward at 0.15 m/s with 1.0 s steps (bench/walk_reference.py: the system's cores
 chained, played in-process) is pushed on ``base_link`` for 0.1 s, at 8 phases of a step (from
 the start of its single support) and in 4 directions. For each cell the impulse is raised on
-a grid (1 N s; 2 N s with --quick) until the robot falls within the 4 s after the push; the
-cell's limit is the largest impulse below which every impulse tried survived. Each trial
-restores the simulator state saved at the push time of one unpushed run.
+a coarse grid (``COARSE`` = 4 grid steps) until the robot falls within the 4 s after the
+push, then on the fine grid (1 N s; 2 N s with --quick) inside the last coarse interval; the
+cell's limit is the largest impulse below which every impulse tried survived. (The coarse pass
+assumes survival is monotonic inside one coarse interval; the points it skips are not tried.)
+Each trial restores the simulator state saved at the push time of one unpushed run.
+``--gains name=value ...`` overrides BalancerGains fields of the balancer controllers (tuning);
+``--phases`` and ``--directions`` select cells.
 
 Controllers: ``open_loop`` (every feedback off, the sole feedback too), ``balancer`` (the
 Online Balancer), ``balancer_model_error`` (the balancer on a simulator with
@@ -45,27 +49,28 @@ WINDOW = 4.0             # [s] survived = no fall in this long after the push
 STEP_INDEX = 4           # the pushed step (steady walking)
 CHECK_EVERY = 20         # [ticks] fall check period
 MAX_IMPULSE = 60.0       # [N s] a cell stops here
+COARSE = 4               # coarse search step, in fine grid steps
 
 
-def controller_config(name):
-    """SimConfig of a controller name."""
+def controller_config(name, gains=None):
+    """SimConfig of a controller name; ``gains``: BalancerGains overrides {field: value}."""
+    balancer = replace(BalancerGains(enabled=True), **(gains or {}))
     if name == "open_loop":
         return SimConfig(balancer=BalancerGains(enabled=False),
                          sole_feedback=SoleFeedbackGains(gain=0.0))
     if name == "balancer":
-        return SimConfig(balancer=BalancerGains(enabled=True))
+        return SimConfig(balancer=balancer)
     if name == "balancer_model_error":
-        return SimConfig(balancer=BalancerGains(enabled=True),
-                         model_error=preset("realistic", seed=1))
+        return SimConfig(balancer=balancer, model_error=preset("realistic", seed=1))
     raise ValueError(f"unknown controller {name!r}")
 
 
 class Player:
     """One simulator playing the reference; states saved at the push ticks."""
 
-    def __init__(self, controller, ref, push_ticks):
+    def __init__(self, controller, ref, push_ticks, gains=None):
         self.ref = ref
-        self.sim = PyBulletBackend(controller_config(controller))
+        self.sim = PyBulletBackend(controller_config(controller, gains))
         self.sim.reset()
         self.tokens = {}
         self.nominal_fell = None
@@ -98,22 +103,32 @@ class Player:
         return not self.sim.observe().fall.fallen
 
 
-def _cells(controller, ref, push_ticks, cells, grid, out):
-    player = Player(controller, ref, set(push_ticks))
+def _limit(survives, grid):
+    """Largest impulse [N s] of the search (see the module docstring): coarse steps of
+    COARSE x ``grid``, then ``grid`` steps inside the first coarse interval that failed."""
+    survived, j = 0.0, COARSE * grid
+    while j <= MAX_IMPULSE + 1e-9 and survives(j):
+        survived, j = j, j + COARSE * grid
+    if j > MAX_IMPULSE + 1e-9:
+        return survived
+    k = survived + grid
+    while k < j - 1e-9 and survives(k):
+        survived, k = k, k + grid
+    return survived
+
+
+def _cells(controller, ref, push_ticks, cells, grid, out, gains=None):
+    player = Player(controller, ref, set(push_ticks), gains)
     if player.nominal_fell is not None:
         for cell in cells:
             out.put((controller, cell, 0.0, f"nominal walk fell at {player.nominal_fell:.2f} s"))
         return
     for phase_i, direction in cells:
-        survived, j = 0.0, grid
-        while j <= MAX_IMPULSE + 1e-9:
-            if not player.survives(push_ticks[phase_i], direction, j):
-                break
-            survived, j = j, j + grid
+        survived = _limit(lambda j: player.survives(push_ticks[phase_i], direction, j), grid)
         out.put((controller, (phase_i, direction), survived, ""))
 
 
-def run(controllers, phases, grid, workers=2):
+def run(controllers, phases, grid, workers=2, gains=None, directions=tuple(DIRECTIONS)):
     ref = walk_reference()
     ss = ref.single_support_starts()
     t0 = ss[STEP_INDEX]
@@ -121,7 +136,7 @@ def run(controllers, phases, grid, workers=2):
     push_ticks = [int(t0 + round(p * cycle_ticks)) for p in phases]
     jobs = []
     for c in controllers:
-        cells = [(i, d) for i in range(len(phases)) for d in DIRECTIONS]
+        cells = [(i, d) for i in range(len(phases)) for d in directions]
         for w in range(workers):
             jobs.append((c, cells[w::workers]))
     ctx = multiprocessing.get_context("fork")
@@ -132,7 +147,7 @@ def run(controllers, phases, grid, workers=2):
     while pending or running:
         while pending and len(running) < workers:
             c, cells = pending.pop(0)
-            pr = ctx.Process(target=_cells, args=(c, ref, push_ticks, cells, grid, out))
+            pr = ctx.Process(target=_cells, args=(c, ref, push_ticks, cells, grid, out, gains))
             pr.start()
             running.append(pr)
         try:
@@ -151,9 +166,9 @@ def run(controllers, phases, grid, workers=2):
         by_phase = []
         for i, ph in enumerate(phases):
             row = {"phase": ph}
-            row.update({d: results.get((c, (i, d)), float("nan")) for d in DIRECTIONS})
+            row.update({d: results.get((c, (i, d)), float("nan")) for d in directions})
             by_phase.append(row)
-        by_dir = {d: min(r[d] for r in by_phase) for d in DIRECTIONS}
+        by_dir = {d: min(r[d] for r in by_phase) for d in directions}
         summary[c] = {"min_survived_Ns": min(by_dir.values()), "by_direction": by_dir,
                       "by_phase": by_phase}
         if c in notes:
@@ -188,23 +203,35 @@ def main(argv=None):
     ap.add_argument("--controllers", nargs="+",
                     default=["open_loop", "balancer", "balancer_model_error"])
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--gains", nargs="*", default=[], metavar="NAME=VALUE",
+                    help="BalancerGains overrides for the balancer controllers")
+    ap.add_argument("--phases", type=float, nargs="+", help="phases of the step to push at")
+    ap.add_argument("--directions", nargs="+", choices=sorted(DIRECTIONS),
+                    default=list(DIRECTIONS))
     args = ap.parse_args(argv)
     phases = [0.0, 0.25, 0.5, 0.75] if args.quick else [i / 8 for i in range(8)]
+    if args.phases:
+        phases = args.phases
     grid = 2.0 if args.quick else 1.0
+    gains = {}
+    for item in args.gains:
+        name, _, value = item.partition("=")
+        gains[name] = float(value)
     t = time.perf_counter()
-    summary = run(args.controllers, phases, grid, args.workers)
+    summary = run(args.controllers, phases, grid, args.workers, gains, args.directions)
     wall = time.perf_counter() - t
     if args.plot:
         plot(summary, args.plot)
     if args.json:
-        print(json.dumps({"controllers": summary, "grid_Ns": grid, "wall_s": round(wall, 1)}))
+        print(json.dumps({"controllers": summary, "grid_Ns": grid, "gains": gains,
+                          "wall_s": round(wall, 1)}))
     else:
         for c, s in summary.items():
             print(f"{c}: min {s['min_survived_Ns']} N s, by direction {s['by_direction']}"
                   + (f" ({s['note']})" if "note" in s else ""))
             for r in s["by_phase"]:
-                print("   phase {phase:.3f}: fwd {forward} back {backward} left {left} "
-                      "right {right}".format(**r))
+                print(f"   phase {r['phase']:.3f}: " + " ".join(
+                    f"{d} {r[d]}" for d in args.directions))
         print(f"wall time {wall:.0f} s, grid {grid} N s")
     return 0
 

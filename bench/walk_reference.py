@@ -63,10 +63,12 @@ def walk_reference(vx=0.15, vy=0.0, wz=0.0, step_cycle=1.0, walk_time=10.0, star
     conn, executing, trajs = standing_state(start), None, []
     while True:
         walking = conn.time < start + walk_time
-        traj, result = chain.generate(conn, executing is None, seg if walking else stop)
-        if traj is None or not result.ok:
+        outcome = chain.generate(conn, executing is None, seg if walking else stop, executing)
+        if outcome is None or outcome.best is None or outcome.degraded:
+            first = None if outcome is None or not outcome.attempts else outcome.attempts[0]
             raise RuntimeError(f"walk reference refused at {conn.time:.3f} s: "
-                               f"{None if result is None else result.failures[0]}")
+                               f"{None if first is None else (first.failure, first.detail)}")
+        traj = outcome.best.trajectory
         trajs.append(traj)
         executing = traj
         if traj.next_connection_time is None or not walking:
