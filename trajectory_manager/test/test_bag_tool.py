@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from h7_description import JOINT_NAMES, LEFT_LEG
+from h7_description import JOINT_NAMES, LEFT_LEG, RIGHT_LEG
 
 from trajectory_manager import bag, bag_plots
 from trajectory_manager.bag_reader import summarize
@@ -26,7 +26,9 @@ END = 3.5
 RATE = 100.0  # [Hz]
 COUNTS = {"/zmp/desired": 350, "/zmp/measured": 350, "/odom": 350, "/l_sole/wrench": 350,
           "/r_sole/wrench": 350, "/joint_states": 700, "/walking/executed": 350,
-          "/walking/planned_footprints": 3, "/walking/phase": 2, "/clock": 350}
+          "/walking/planned_footprints": 3, "/walking/phase": 2, "/clock": 350,
+          "/balancer/correction": 350}
+CORRECTION_PEAK = 0.02  # [rad] of the synthetic balancer correction (right hip roll)
 
 
 def _stamp(t):
@@ -93,6 +95,11 @@ def make_walking_bag(path):
         w.write_message("/walking/executed", "sensor_msgs/msg/JointState",
                         {"header": {"stamp": _stamp(ts)}, "name": list(JOINT_NAMES),
                          "position": [q[n] for n in JOINT_NAMES]}, ns + 4)
+        legs = list(LEFT_LEG) + list(RIGHT_LEG)
+        w.write_message("/balancer/correction", "sensor_msgs/msg/JointState",
+                        {"header": {"stamp": _stamp(ts)}, "name": legs,
+                         "position": [CORRECTION_PEAK * np.sin(2 * np.pi * ti / 1.6)
+                                      if n == "r_hip_roll" else 0.001 for n in legs]}, ns + 6)
         for half in (0.0, 0.005):  # measured at 200 Hz, 15 ms behind
             tm = ti + half
             qm = [0.3 * np.sin(2 * np.pi * (tm - 0.015) / 1.6 + LEFT_LEG.index(n))
@@ -175,11 +182,11 @@ def test_echo_unknown_topic_fails_clearly(walking_bag, capsys):
     assert "/nope" in capsys.readouterr().err
 
 
-def test_plot_writes_three_nontrivial_pngs(walking_bag, tmp_path):
+def test_plot_writes_four_nontrivial_pngs(walking_bag, tmp_path):
     out = tmp_path / "plots"
     code, text = _run(["plot", walking_bag, "--out", str(out)])
     assert code == 0, text
-    for name in ("top_view.png", "zmp.png", "joints_l_leg.png"):
+    for name in ("top_view.png", "zmp.png", "joints_l_leg.png", "balancer.png"):
         png = out / name
         assert png.exists(), text
         assert png.stat().st_size > 20_000
@@ -200,7 +207,19 @@ def test_plot_skips_what_is_missing(tmp_path):
     empty = str(tmp_path / "empty.mcap")
     BagWriter(empty).close()
     code, text = _run(["plot", empty, "--out", str(tmp_path / "q")])
-    assert code == 1 and text.count("skipped") == 3
+    assert code == 1 and text.count("skipped") == 4
+    assert "no /balancer/correction" in text
+
+
+def test_balancer_corrections_are_read_per_leg_joint(walking_bag):
+    data = bag_plots.load(walking_bag)
+    q = data.correction.values()
+    legs = list(LEFT_LEG) + list(RIGHT_LEG)
+    assert q.shape == (COUNTS["/balancer/correction"], len(legs))
+    col = legs.index("r_hip_roll")
+    assert np.abs(q[:, col]).max() == pytest.approx(CORRECTION_PEAK, rel=0.01)
+    others = np.delete(q, col, axis=1)
+    assert np.allclose(others, 0.001)
 
 
 def test_support_phases_from_sole_forces():

@@ -9,6 +9,8 @@
   ``Fz > contact_threshold``).
 - ``joints_<side>_leg.png``: commanded (/walking/executed, or else the /joint_commands chunks
   spliced as the simulator sees them) vs measured (/joint_states) angles of one leg's joints.
+- ``balancer.png``: what the robot's Online Balancer added to each leg joint's reference
+  (/balancer/correction), left leg above, right leg below, support phases shaded.
 
 A plot whose topics are missing is skipped with a reason instead of failing. Times on the axes
 are seconds from the first sample on the recording clock; a message's header stamp is used when
@@ -32,8 +34,9 @@ ODOM = "/odom"
 WRENCH = {"l": "/l_sole/wrench", "r": "/r_sole/wrench"}
 COMMANDED = ("/walking/executed", "/joint_commands")
 MEASURED = "/joint_states"
+CORRECTION = "/balancer/correction"
 PLOT_TOPICS = FOOTPRINT_TOPICS + (ZMP_DESIRED, ZMP_MEASURED, ODOM) + tuple(WRENCH.values()) + (
-    COMMANDED + (MEASURED,))
+    COMMANDED + (MEASURED, CORRECTION))
 
 SIDE_COLOUR = {"l": "tab:blue", "r": "tab:red"}
 PHASE_COLOUR = {"double": "0.85", "left": "#cfe0f5", "right": "#f7d3d3", "none": "#fff2b3"}
@@ -94,6 +97,7 @@ class BagData:
     fz: dict = dataclasses.field(default_factory=dict)  # side -> _Series of (fz,)
     joints: dict = dataclasses.field(default_factory=dict)  # topic -> (_Series, names)
     chunks: list = dataclasses.field(default_factory=list)  # /joint_commands: (t, names, q)
+    correction: object = None  # /balancer/correction: _Series of both legs' joints
 
 
 def _side_of(frame_id):
@@ -137,6 +141,14 @@ def load(path, side="l"):
             row = [pos[index[j]] if j in index and index[j] < len(pos) else np.nan for j in leg]
             series, _ = data.joints.setdefault(topic, (_Series(), leg))
             series.add(log_t, _stamp_s(msg.header), row)
+        elif topic == CORRECTION:
+            index = {n: i for i, n in enumerate(msg.name)}
+            pos = msg.position
+            row = [pos[index[j]] if j in index and index[j] < len(pos) else np.nan
+                   for j in LEFT_LEG + RIGHT_LEG]
+            if data.correction is None:
+                data.correction = _Series()
+            data.correction.add(log_t, _stamp_s(msg.header), row)
         elif topic == "/joint_commands":
             index = {n: i for i, n in enumerate(msg.joint_names)}
             cols = [index.get(j) for j in leg]
@@ -274,7 +286,24 @@ def _t0(data):
     starts = [s.times()[0] for s in list(data.xy.values()) + list(data.fz.values()) if len(s)]
     starts += [s.times()[0] for s, _ in data.joints.values() if len(s)]
     starts += [c[0][0] for c in data.chunks]
+    if data.correction is not None and len(data.correction):
+        starts.append(data.correction.times()[0])
     return min(starts) if starts else 0.0
+
+
+def _shade_phases(ax, data, t0, options, shown):
+    """Shade the support phases (from the sole forces) on ``ax``; labels once per phase."""
+    if "l" not in data.fz or "r" not in data.fz:
+        return False
+    names = {"double": "double support", "left": "single support left",
+             "right": "single support right", "none": "no contact"}
+    for a, b, phase in support_phases(data.fz["l"].times() - t0, data.fz["l"].values()[:, 0],
+                                      data.fz["r"].times() - t0, data.fz["r"].values()[:, 0],
+                                      options.contact_threshold):
+        ax.axvspan(a, b, color=PHASE_COLOUR[phase], alpha=0.8, linewidth=0,
+                   label=names[phase] if phase not in shown else None)
+        shown.add(phase)
+    return True
 
 
 def plot_zmp(data, out_dir, options=PlotOptions()):
@@ -284,19 +313,8 @@ def plot_zmp(data, out_dir, options=PlotOptions()):
         return None, f"ZMP plot: neither {ZMP_DESIRED} nor {ZMP_MEASURED} in the bag"
     t0 = _t0(data)
     plt, (fig, axes) = _figure(2, 1, figsize=(10, 6), sharex=True)
-    phases = []
-    if "l" in data.fz and "r" in data.fz:
-        phases = support_phases(data.fz["l"].times() - t0, data.fz["l"].values()[:, 0],
-                                data.fz["r"].times() - t0, data.fz["r"].values()[:, 0],
-                                options.contact_threshold)
-    names = {"double": "double support", "left": "single support left",
-             "right": "single support right", "none": "no contact"}
     for ax in axes:
-        shown = set()
-        for a, b, phase in phases:
-            label = names[phase] if phase not in shown else None
-            shown.add(phase)
-            ax.axvspan(a, b, color=PHASE_COLOUR[phase], alpha=0.8, linewidth=0, label=label)
+        shaded = _shade_phases(ax, data, t0, options, set())
     for k, (ax, coord) in enumerate(zip(axes, "xy")):
         for t, colour, label in ((ZMP_DESIRED, "black", "desired"),
                                  (ZMP_MEASURED, "tab:orange", "measured")):
@@ -308,7 +326,7 @@ def plot_zmp(data, out_dir, options=PlotOptions()):
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper left", fontsize=8, ncol=3)
     axes[1].set_xlabel("time [s]")
-    note = "" if phases else " (no sole wrenches: phases not shown)"
+    note = "" if shaded else " (no sole wrenches: phases not shown)"
     axes[0].set_title(f"Desired vs measured ZMP, support phases from |Fz| > "
                       f"{options.contact_threshold:g} N{note}")
     fig.tight_layout()
@@ -367,11 +385,41 @@ def plot_joints(data, out_dir, options=PlotOptions()):
     return _save(plt, fig, out_dir, f"joints_{options.side}_leg.png", options.dpi), None
 
 
+def plot_balancer(data, out_dir, options=PlotOptions()):
+    """balancer.png: the Online Balancer's correction of each leg joint [rad] over time."""
+    from h7_description import LEFT_LEG, RIGHT_LEG
+
+    c = data.correction
+    if c is None or not len(c):
+        return None, f"balancer plot: no {CORRECTION} in the bag (the balancer was off)"
+    t0 = _t0(data)
+    t, q = c.times() - t0, c.values()
+    plt, (fig, axes) = _figure(2, 1, figsize=(10, 6), sharex=True)
+    shaded = False
+    for k, (ax, leg, side) in enumerate(zip(axes, (LEFT_LEG, RIGHT_LEG), ("left", "right"))):
+        shaded = _shade_phases(ax, data, t0, options, set())
+        cols = q[:, k * len(LEFT_LEG):(k + 1) * len(LEFT_LEG)]
+        for j, name in enumerate(leg):
+            ax.plot(t, cols[:, j], linewidth=0.9, label=name)
+        peak = np.nanmax(np.abs(cols)) if np.isfinite(cols).any() else 0.0
+        ax.set_ylabel(f"{side} leg correction [rad]")
+        ax.set_title(f"{side} leg, largest |correction| {peak * 1e3:.1f} mrad", fontsize=9)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", fontsize=7, ncol=4)
+    axes[1].set_xlabel("time [s]")
+    note = "" if shaded else " (no sole wrenches: phases not shown)"
+    fig.suptitle(f"Online Balancer: corrections added to the leg references ({CORRECTION})"
+                 f"{note}", fontsize=10)
+    fig.tight_layout()
+    return _save(plt, fig, out_dir, "balancer.png", options.dpi), None
+
+
 def plot_bag(path, out_dir, options=PlotOptions()):
     """All figures of a bag. Returns ({name: png path}, [skip reasons])."""
     data = load(path, options.side)
     made, skipped = {}, []
-    for name, fn in (("top_view", plot_top_view), ("zmp", plot_zmp), ("joints", plot_joints)):
+    for name, fn in (("top_view", plot_top_view), ("zmp", plot_zmp), ("joints", plot_joints),
+                     ("balancer", plot_balancer)):
         png, reason = fn(data, out_dir, options)
         if png:
             made[name] = png
