@@ -47,7 +47,7 @@ def test_a_fall_stops_commanding_and_holds_the_reference_of_that_instant():
     for k in range(int(round(t_fall / TICK))):
         mgr.feedback(k * TICK, k * TICK)
         mgr.update(k * TICK, k * TICK)
-    held = mgr.reference_at(np.array([t_fall]), balanced=False).positions[0]
+    held = mgr.reference_at(np.array([t_fall])).positions[0]
     mgr.drain_events()
     mgr.fall(t_fall, "IMU tilt 25.0 deg > 20.0 deg")
     events = mgr.drain_events()

@@ -5,7 +5,6 @@ The core (everything imported here) is ROS-free; ``trajectory_manager.node`` is 
 """
 
 from .acceptance import Decision, Jump, Reason, judge, measure_jump
-from .balancer import Balancer
 from .errors import InvalidParameter, InvalidQuery, MalformedTrajectory, TrajectoryManagerError
 from .info import TrajectoryInfo, parse_info
 from .manager import Chunk, Event, TrajectoryManager
@@ -17,7 +16,7 @@ from .streaming import ChunkStreamer, ChunkWindow, TickStats
 from .watchdog import FeedbackWatchdog, WatchdogState
 
 __all__ = [
-    "AcceptanceParams", "Balancer", "Chunk", "ChunkStreamer", "ChunkWindow", "Decision", "Event",
+    "AcceptanceParams", "Chunk", "ChunkStreamer", "ChunkWindow", "Decision", "Event",
     "FeedbackWatchdog", "GenerationRequest", "InvalidParameter", "InvalidQuery", "Jump",
     "MalformedTrajectory", "ManagerParams", "Phase", "Reason", "RequestScheduler",
     "RequestState", "Samples", "ScheduleParams", "StoredTrajectory", "StreamParams",

@@ -16,7 +16,6 @@ import numpy as np
 from h7_description import JOINT_NAMES, reset_pose_array
 
 from .acceptance import Decision, Jump, Reason, judge, measure_jump
-from .balancer import Balancer
 from .errors import InvalidParameter, MalformedTrajectory
 from .params import ManagerParams
 from .sampling import interp_zmp, sample_trajectory, zmp_in_base
@@ -64,10 +63,9 @@ def _decision_values(d):
 class TrajectoryManager:
     """ROS-free trajectory manager. All times are simulated time [s] except ``now_wall``."""
 
-    def __init__(self, params=None, balancer=None, hold_pose=None):
+    def __init__(self, params=None, hold_pose=None):
         """hold_pose: (36,) [rad] references before any trajectory (default: the H7 reset pose)."""
         self.params = (params or ManagerParams()).validate()
-        self.balancer = balancer or Balancer()
         self.hold_pose = np.array(reset_pose_array() if hold_pose is None else hold_pose, float)
         if self.hold_pose.shape != (len(JOINT_NAMES),):
             raise MalformedTrajectory("hold_pose", self.hold_pose.shape)
@@ -99,7 +97,7 @@ class TrajectoryManager:
         good, ask for nothing more, hold the reference of that instant (fall_reaction.py)."""
         if self._fall is not None:
             return
-        self.hold_pose = self.reference_at(np.array([now]), balanced=False).positions[0].copy()
+        self.hold_pose = self.reference_at(np.array([now])).positions[0].copy()
         self._fall = (float(now), str(reason))
         self._chain.clear()
         self._starts.clear()
@@ -245,7 +243,7 @@ class TrajectoryManager:
         (references for t >= t2 come from it) and every other open request is cancelled.
         """
         t2 = trajectory.start_time
-        old = self.reference_at(np.array([t2]), balanced=False)
+        old = self.reference_at(np.array([t2]))
         new = sample_trajectory(trajectory, np.array([t2]))
         jump = measure_jump(old.positions[0], old.velocities[0], new.positions[0],
                             new.velocities[0])
@@ -303,7 +301,7 @@ class TrajectoryManager:
         return decision
 
     # ---------------------------------------------------------------- outputs
-    def reference_at(self, times, balanced=True):
+    def reference_at(self, times):
         """Samples of the spliced references at sim ``times`` (M,) [s].
 
         Each time takes the trajectory with the latest start <= t (old before t2, new from t2);
@@ -318,8 +316,6 @@ class TrajectoryManager:
             rows = seg == k
             s = sample_trajectory(self._chain[k], times[rows])
             pos[rows], vel[rows] = s.positions, s.velocities
-        if balanced:
-            pos, vel = self.balancer.adjust(times, pos, vel)
         return _Ref(times, pos, vel)
 
     def reference_chunk(self, t_from, n_ticks):
