@@ -457,6 +457,18 @@ def _steps_walked(contacts):
     return steps
 
 
+def fall_verdict(reported, reasons, safe_stops, drop, tilt):
+    """(fell, reasons) of a run: the simulator ``reported`` a fall (with its ``reasons``), the
+    manager reacted to one (``safe_stops``: [(sim time [s], reason)]), or the root seen on
+    /odom dropped ``drop`` [m] > FALL_DROP or tilted ``tilt`` [rad] > FALL_TILT. The manager's
+    reaction counts: the run stops on it, and the simulator's report may still be on its way."""
+    reasons = list(reasons)
+    if not reasons:
+        reasons = [f"the manager's fall reaction at {t:.2f} s: {r}" for t, r in safe_stops]
+    fell = bool(reported or safe_stops or drop > FALL_DROP or tilt > FALL_TILT)
+    return fell, reasons
+
+
 def summarize(mon, wall_s, sim_s, sole_length, sole_width):
     """The demo summary (dict) from what the monitor saw."""
     od = np.array(mon.odom) if mon.odom else np.zeros((0, 6))
@@ -466,10 +478,10 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
         z0 = od[0, 3]
         drop = float(z0 - od[:, 3].min())
         tilt = float(od[:, 5].max())
-        fell = mon.fell or drop > FALL_DROP or tilt > FALL_TILT
+        fell, reasons = fall_verdict(mon.fell, mon.fall_reasons, mon.safe_stops, drop, tilt)
         yaw = np.unwrap(od[:, 4])
         out.update({
-            "fell": bool(fell), "fall_reasons": mon.fall_reasons,
+            "fell": bool(fell), "fall_reasons": reasons,
             "max_root_drop_m": drop, "max_tilt_deg": math.degrees(tilt),
             "start_xy": od[0, 1:3].tolist(), "end_xy": od[-1, 1:3].tolist(),
             "distance_m": float(np.linalg.norm(od[-1, 1:3] - od[0, 1:3])),
