@@ -1,10 +1,18 @@
 """Assertions on a walking_demo summary shared by the system tests (not a test module)."""
 
 
+import math
+
+from h7_sim_bridge.fall import FallThresholds
+
+
 def assert_no_fall(summary):
-    """The project's fall definition: no fall event, tilt under 20 deg, root drop under 0.15 m."""
+    """The project's fall definition (h7_sim_bridge.fall.FallThresholds): no fall event, tilt
+    and root drop under its thresholds."""
+    limits = FallThresholds()
     assert summary["fell"] is False, summary.get("fall_reasons")
-    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert summary["max_tilt_deg"] < math.degrees(limits.max_tilt)
+    assert summary["max_root_drop_m"] < limits.max_root_drop
 
 
 def assert_only_startup_misses(summary):

@@ -45,12 +45,14 @@ from std_msgs.msg import Float64, String
 from h7_description import JOINT_NAMES
 
 from . import upper_body_report as ubr
+from .fall import FallThresholds
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
 
-#: Standing height drop and tilt that count as a fall (the project's definition) [m, rad].
-FALL_DROP = 0.15
-FALL_TILT = math.radians(20.0)
+#: Standing height drop and tilt that count as a fall [m, rad]: the simulator's definition
+#: (h7_sim_bridge.fall.FallThresholds), applied again to the whole /odom record.
+FALL_DROP = FallThresholds().max_root_drop
+FALL_TILT = FallThresholds().max_tilt
 #: A sole carries the robot when its vertical force exceeds this [N]; it has left the ground
 #: when the force falls below LIFT_FORCE (hysteresis: double-support load sharing jitters).
 CONTACT_FORCE = 50.0
