@@ -1,4 +1,5 @@
-"""``make demo`` entry (``python -m h7_sim_bridge.demo``): the standing demo, same options."""
+"""``python -m h7_sim_bridge.demo``: the standing demo, same options (``make demo`` runs the
+walking demo, walking_demo.py)."""
 
 import sys
 
