@@ -53,6 +53,10 @@ from .progress import ProgressLine
 #: (h7_sim_bridge.fall.FallThresholds), applied again to the whole /odom record.
 FALL_DROP = FallThresholds().max_root_drop
 FALL_TILT = FallThresholds().max_tilt
+#: Two start times closer than this [ns] name the same trajectory: the manager's accepted
+#: event carries the start as a decimal string [s] that comes back through a float, the
+#: messages' header stamps are exact integers (2 us: far below any two starts' spacing).
+SAME_START_NS = 2000
 #: A sole carries the robot when its vertical force exceeds this [N]; it has left the ground
 #: when the force falls below LIFT_FORCE (hysteresis: double-support load sharing jitters).
 CONTACT_FORCE = 50.0
@@ -354,7 +358,7 @@ class Monitor(Node):
         out = []
         for start in sorted(self.accepted_starts):
             for k in table:
-                if abs(k - start) < 2000:
+                if abs(k - start) < SAME_START_NS:
                     out.append(k)
                     break
         return out
@@ -394,7 +398,7 @@ class Monitor(Node):
         """Planned final root (x, y, yaw) of the last accepted trajectory, or None."""
         for key in reversed(self.accepted_starts):
             for k, v in self.root_paths.items():
-                if abs(k - key) < 2000:
+                if abs(k - key) < SAME_START_NS:
                     return v
         return None
 
