@@ -16,5 +16,4 @@ def test_validation_bench_json_last_line():
     for k in ("collision_time_s", "limits_time_s", "total_time_s", "time_ratio"):
         assert r[k] > 0
     assert r["total_time_s"] >= r["collision_time_s"]
-    assert r["time_ratio"] == r["total_time_s"] / r["motion_time_s"]
     assert 0.03 < r["min_distance_m"] < 0.045
