@@ -270,10 +270,10 @@ def run_scenario(gen, ev, name, repeat=5, variants=None):
         ours[label] = (tr, statistics.median(times))
     second = ours["converged"][0]
     plan = second.zmp_desired
-    # The connected trajectory's desired ZMP is the plan (no free start; its stop's final
-    # ZMP moved to where the robot can come to rest, PatternGenerator); the first
+    # The connected trajectory's desired ZMP is the plan (no start from rest; its stop's
+    # final ZMP moved to where the robot can come to rest, PatternGenerator); the first
     # trajectory's plan up to the connection is rebuilt from its timeline (its stored one
-    # blends the start).
+    # adds the start's bump, which preview control does not need: it anticipates).
     k = first.index_at(conn.time)
     plan_first, _ = desired_zmp(first.timeline, first.t - first.t[0])
     plan_second, _ = desired_zmp(second.timeline, second.t - second.t[0])

@@ -31,7 +31,7 @@ from .leg_ik import LegIK
 from .link_terms import (LinkTerms, first_derivative_last, rigid_spin, root_angular_velocity,
                          second_derivative_last)
 from .multibody_zmp import GRAVITY, PointMass, first_derivative
-from .profiles import piecewise_smooth, smoothstep5, transition
+from .profiles import bump7, piecewise_smooth, smoothstep5, transition
 from .rotations import rpy_to_matrix, yaw_to_matrix
 from .stage_timer import StageTimer
 from .tridiagonal import solve_correction
@@ -153,15 +153,6 @@ class PatternGenerator:
             t, connection, upper_body_target, upper_body_motion)
         clock.lap("initial_motion")
         root_xy = self._initial_xy(t, connection, zmp_des, root_rot)
-        # From rest the centre of mass can only start moving if the ZMP first steps the other
-        # way. During the first double support from standing the desired ZMP is therefore not
-        # prescribed near its start: it fades from wherever the motion puts it (inside the
-        # wide double-support polygon) into the planned one by the time the first foot lifts.
-        free = np.zeros((t.size, 1))
-        if connection.standing:
-            end = tl.phases[0].end
-            free = np.where(t < end, 1.0 - smoothstep5(t / end), 0.0)[:, None]
-        zmp_plan = zmp_des
         root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
         clock.lap("initial_torso")
 
@@ -172,6 +163,17 @@ class PatternGenerator:
         # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
         # solved with the correction, during the rest after the stop's last ZMP transfer: to
         # where the COM comes to rest (the walk before it is left as planned).
+        # From standing the start is the same problem the other way round: the robot is at
+        # rest with its COM above its ZMP, and the COM can only start moving if the ZMP first
+        # steps the other way. The planned ZMP alone (from the COM projection to the support
+        # foot along smoothstep5) does not let it: its position and velocity are those of
+        # rest, the pendulum's divergent component with them. So during the first double
+        # support the desired ZMP adds a second shift along bump7 (0 at the start, where the
+        # standing robot's ZMP is its COM projection, and 0 again when the foot lifts),
+        # solved with the correction: the least-squares system is then square, every ZMP
+        # equation is met, and the desired ZMP stays a fixed profile the iterations converge
+        # to (a blend into whatever ZMP the motion gave instead converged at about 0.8 per
+        # iteration, towards an impulsive start).
         hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
         # Past the finite-difference stencils every held sample is the same static pose: the
         # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
@@ -182,18 +184,23 @@ class PatternGenerator:
 
         ne = n + hold
         last = tl.phases[-1]
-        rest = np.zeros((ne, 1))  # the profile of the shift: 0 -> 1 over the final rest
+        te = dt * np.arange(ne)
+        # The profiles of the shifts (ne, P): 0 -> 1 over the final rest, then, from
+        # standing, the bump over the first double support.
+        profiles = [np.zeros(ne)]
         if hold and last.kind == "double" and last.ramp_end is not None:
             # Over the rest after the last transfer, and at least as long as a transfer (after
             # long steps the stop's single support leaves almost no rest).
             begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
-            te = dt * np.arange(ne)
-            rest[:, 0] = smoothstep5((te - begin) / (t[-1] - begin))
-        shift = np.zeros((1, 2))
+            profiles[0] = smoothstep5((te - begin) / (t[-1] - begin))
+        if hold and connection.standing:
+            profiles.append(bump7(te / tl.phases[0].end))
+        profiles = np.column_stack(profiles)
+        shift = np.zeros((profiles.shape[1], 2))  # (P, 2) [m]
         root_rot_e, q_e = held(root_rot), held(q)
         soles_e = {s: held(soles[s]) for s in soles}
         sole_rot_e = {s: held(sole_rot[s]) for s in sole_rot}
-        zmp_plan_e, free_e = held(zmp_plan), np.concatenate([free, np.zeros((hold, 1))])
+        zmp_plan_e = held(zmp_des)
         weight = np.ones(ne)
         if hold:
             weight[-1] = hold_total - hold + 1
@@ -216,7 +223,7 @@ class PatternGenerator:
             ik_ok = res.ok[:ne] & res.ok[ne:]
             clock.lap("ik")
             zmp_e, terms = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache, clock)
-            zmp_des_e = (1.0 - free_e) * (zmp_plan_e + rest @ shift) + free_e * zmp_e
+            zmp_des_e = zmp_plan_e + profiles @ shift
             e = zmp_des_e - zmp_e
             errors.append(float(np.linalg.norm(e[:n], axis=1).mean()))
             stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
@@ -233,8 +240,8 @@ class PatternGenerator:
                 break
             clock.lap("eq1")
             if hold:
-                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=rest, alpha=alpha,
-                                            weights=weight)
+                x_e, s_e = solve_correction(k, e, dt, fixed, held=hold, shift=profiles,
+                                            alpha=alpha, weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
             else:
@@ -274,6 +281,8 @@ class PatternGenerator:
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration
         traj.info["final_zmp_shift_m"] = shift[0]
+        # From standing: the peak of the start's bump added to the desired ZMP [m].
+        traj.info["start_zmp_shift_m"] = shift[1] if shift.shape[0] > 1 else np.zeros(2)
         return traj
 
     def held_pose_zmp(self, traj, duration=HELD_POSE_DURATION):

@@ -9,6 +9,14 @@ def smoothstep5(s):
     return s * s * s * (10.0 + s * (-15.0 + 6.0 * s))
 
 
+def bump7(s):
+    """Bump 0 -> 1 -> 0 on s in [0, 1] (64 s^3 (1 - s)^3, peak 1 at s = 1/2), zero first and
+    second derivatives at both ends (so a profile it is added to keeps smoothstep5's
+    continuity); 0 outside [0, 1]."""
+    s = np.clip(s, 0.0, 1.0)
+    return 64.0 * (s * (1.0 - s)) ** 3
+
+
 def piecewise_smooth(t, knot_times, knot_values):
     """Values (N, D) at times t (N,) moving between knots (K,) / (K, D) along smoothstep5.
 

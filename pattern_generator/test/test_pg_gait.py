@@ -9,6 +9,7 @@ from pattern_generator.errors import InvalidFootprint
 from pattern_generator.footprints import Footprint, Step
 from pattern_generator.gait import (LEFT_SUPPORT, RIGHT_SUPPORT, build_timeline, desired_zmp,
                                     sample_times, sole_trajectories)
+from pattern_generator.profiles import bump7, smoothstep5
 from pg_helpers import forward_steps
 
 CFG = GeneratorConfig()
@@ -70,3 +71,15 @@ def test_wrong_foot_order_is_rejected():
         Footprint("l", float("nan"), 0.0, 0.0)
     with pytest.raises(InvalidFootprint):
         Step(FEET["l"], 0.0, 0.2)
+
+
+def test_profiles_start_and_end_smoothly():
+    s = np.linspace(-0.5, 1.5, 2001)
+    h = s[1] - s[0]
+    for f, ends in ((smoothstep5, (0.0, 1.0)), (bump7, (0.0, 0.0))):
+        y = f(s)
+        assert y[0] == ends[0] and y[-1] == ends[1]
+        # Continuous value, slope and curvature across both ends (C2).
+        assert np.abs(np.diff(y, 3)).max() / h ** 3 < 1e3
+    assert bump7(np.array([0.5]))[0] == pytest.approx(1.0)
+    assert bump7(s).min() >= 0.0 and bump7(s).max() <= 1.0

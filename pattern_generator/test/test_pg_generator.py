@@ -42,7 +42,20 @@ def test_first_trajectory_from_standing():
     st = standing_state()
     traj = generate_from_standing(GEN, st, forward_steps(st.feet, "r", 2, 0.2, 1.0, cfg=GEN.cfg))
     e = traj.zmp_error
-    assert e.mean() <= 0.5e-3 and e.max() <= 5e-3
+    # Issue 18's bounds hold from rest too (the desired ZMP's start bump is solved with the
+    # correction; a blend into the motion's own ZMP left 0.23 / 2.8 mm after 4 iterations).
+    assert e.mean() <= 0.2e-3 and e.max() <= 1e-3
+    assert traj.iterations <= 2
+    # The desired ZMP starts at the standing robot's COM projection and first steps away
+    # from the support foot (left: first swing right), by centimetres, inside the feet ...
+    com = GEN.com_of(st)[:2]
+    assert np.allclose(traj.zmp_desired[0], com, atol=1e-6)
+    y = traj.zmp_desired[:int(round(0.8 / GEN.cfg.dt)), 1] - com[1]
+    assert -0.06 < y.min() < -0.01 and y.argmin() < y.argmax()
+    assert np.abs(y + com[1]).max() <= st.feet["l"].y + 1e-9
+    # ... so the torso starts from rest smoothly, not with a jump.
+    acc = np.diff(traj.root_pos[:, :2], 2, axis=0) / GEN.cfg.dt ** 2
+    assert np.abs(acc[:int(round(0.2 / GEN.cfg.dt))]).max() < 1.0
     # The reset pose's angles are given to 7 digits, so its soles are flat to ~1e-5 rad;
     # the generator puts them exactly flat.
     assert np.abs(traj.q[0] - st.q).max() < 1e-4
