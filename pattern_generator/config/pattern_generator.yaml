@@ -47,8 +47,10 @@ pattern_generator:
       dt: 0.005
       # Iteration cap of the ZMP correction (bounds the generation time) ...
       max_iterations: 6
-      # ... which stops once the mean |desired - multibody ZMP| is below this [m].
+      # ... which stops once the mean |desired - multibody ZMP| is below this [m] and its
+      # largest sample below zmp_max_tolerance [m].
       zmp_tolerance: 0.0002
+      zmp_max_tolerance: 0.001
       # Correction held at zero on the first 1 (paper) or 2 samples (position and velocity
       # continuous at the connection; the end is then at rest with a free position).
       boundary_fixed_samples: 2

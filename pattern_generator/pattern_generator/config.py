@@ -13,8 +13,11 @@ class GeneratorConfig:
     dt: float = 0.005
     #: Iteration cap of the ZMP correction (bounds the generation time, paper section 2.2).
     max_iterations: int = 6
-    #: Stop iterating once the mean |desired - multibody ZMP| is below this [m].
+    #: Stop iterating once the mean |desired - multibody ZMP| is below this [m] ...
     zmp_tolerance: float = 0.0002
+    #: ... and its largest sample below this [m] (one correction can meet the mean and leave
+    #: millimetres around a landing: 2.3 mm after a 1.4 s step from standing).
+    zmp_max_tolerance: float = 0.001
     #: Samples held at zero correction at each end: 1 = paper (position only), 2 = position
     #: and velocity (smooth connection and a true stop).
     boundary_fixed_samples: int = 2

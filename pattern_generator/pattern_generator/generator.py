@@ -8,8 +8,8 @@ One call to ``PatternGenerator.generate`` runs, on a uniform sample grid:
      solver: COM - (z_c/g) COM'' = desired ZMP), the torso height kept under the hip-height
      limit h <= sqrt(l0^2 - a^2) (Figure 4); everything blended from the connection state;
   3. leg joints by analytic IK, the multibody ZMP of every link (Eq. 1), and the correction of
-     Eqs. 4-6 added to the torso's horizontal path, repeated until the mean ZMP error is below
-     the tolerance or the iteration cap is reached (the hip-height limit is evaluated again
+     Eqs. 4-6 added to the torso's horizontal path, repeated until the mean and the largest
+     ZMP error are below their tolerances or the iteration cap is reached (the hip-height limit is evaluated again
      on the torso path of the first correction).
 No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
@@ -225,13 +225,14 @@ class PatternGenerator:
             zmp_e, terms = self._zmp(root_pos, rot_c, w_root, q_e, point_masses, cache, clock)
             zmp_des_e = zmp_plan_e + profiles @ shift
             e = zmp_des_e - zmp_e
-            errors.append(float(np.linalg.norm(e[:n], axis=1).mean()))
+            error = np.linalg.norm(e[:n], axis=1)
+            errors.append(float(error.mean()))
             stalled = len(errors) > 1 and errors[-1] > STALLED_RATIO * errors[-2]
             # A plan the legs cannot follow (no IK solution) can leave non-finite values:
             # stop, the validation refuses the result.
             broken = not np.isfinite(errors[-1])
-            if (errors[-1] < cfg.zmp_tolerance or it == cfg.max_iterations or stalled
-                    or broken):
+            converged = errors[-1] < cfg.zmp_tolerance and error.max() < cfg.zmp_max_tolerance
+            if converged or it == cfg.max_iterations or stalled or broken:
                 per_iteration.append(clock.lap("eq1") - start)
                 break
             k, alpha = self._sensitivity(*terms)
