@@ -5,7 +5,9 @@
 
 Each scenario is what every online update does: a trajectory from standing (2 steps and the
 stop), then the trajectory connected to it at its mid double support (the commanded step, one
-more, the stopping step: the paper's 3 steps). The connected trajectory is the one measured.
+more, the stopping step: the paper's 3 steps). The connected trajectory is the one measured;
+the first one, from standing, is reported too (``from_standing``: the generator's own error and
+the RNEA check).
 
 * Ours: the generator's connected trajectory after 0 iterations (its initial guess, the
   linear inverted pendulum), after 1 iteration, and converged (default configuration).
@@ -257,8 +259,9 @@ def baseline_torso(ev, gains, ref, x0, s0, traj, stance, payload):
     return root_xy, res
 
 
-def run_scenario(gen, ev, name, repeat=5, variants=None):
+def run_scenario(gen, ev, name, repeat=5, variants=None, rnea_check=None):
     """Numbers of one scenario; also the error series for the plot (key '_series')."""
+    rnea_check = rnea_check or RneaCheck(gen.model)
     st, first, conn, steps, gkw = build_case(gen, name)
     payload = gkw["payload"]
     ours = {}
@@ -316,7 +319,7 @@ def run_scenario(gen, ev, name, repeat=5, variants=None):
         out[label]["ik_ok"] = float(ok.mean())
         series[label] = err
     out["converged"]["iterations"] = second.iterations
-    rnea, held = RneaCheck(gen.model).zmp_error(second, payload)
+    rnea, held = rnea_check.zmp_error(second, payload)
     out["converged"]["held_pose_max_mm"] = float(second.zmp_error_held.max() * 1e3)
     out["rnea_check"] = {"interior_mean_mm": float(rnea.mean() * 1e3),
                          "interior_max_mm": float(rnea.max() * 1e3),
@@ -329,6 +332,15 @@ def run_scenario(gen, ev, name, repeat=5, variants=None):
                                                  / out["converged"]["mean_mm"])
     out["ratio_max_baseline_over_converged"] = (out["baseline"]["max_mm"]
                                                 / out["converged"]["max_mm"])
+    # The first trajectory, from standing at rest, against its own desired ZMP (the plan
+    # plus the start's bump the generator solves for).
+    rnea_f, held_f = rnea_check.zmp_error(first, payload)
+    out["from_standing"] = {
+        **_stats(first.zmp_error), "iterations": first.iterations,
+        "held_pose_max_mm": float(first.zmp_error_held.max() * 1e3),
+        "rnea_check": {"interior_mean_mm": float(rnea_f.mean() * 1e3),
+                       "interior_max_mm": float(rnea_f.max() * 1e3),
+                       "held_pose_mm": float(held_f.max() * 1e3)}}
     out["_series"] = series
     return out
 
@@ -368,7 +380,9 @@ def run(names=None, repeat=5, png=None, dt=0.005):
                 "first_iteration": PatternGenerator(replace(cfg, max_iterations=1)),
                 "converged": gen}
     ev = Evaluator(gen)
-    results = {n: run_scenario(gen, ev, n, repeat, variants) for n in (names or SCENARIOS)}
+    check = RneaCheck(gen.model)
+    results = {n: run_scenario(gen, ev, n, repeat, variants, check)
+               for n in (names or SCENARIOS)}
     if png:
         plot(results, png)
     for r in results.values():
@@ -403,6 +417,11 @@ def main(argv=None):
               f"ratio {r['ratio_mean_baseline_over_converged']:6.1f}   RNEA "
               f"{r['rnea_check']['interior_mean_mm']:.3f} / {r['rnea_check']['interior_max_mm']:.3f}"
               f" mm, held {r['rnea_check']['held_pose_mm']:.3f} mm")
+        f = r["from_standing"]
+        print(f"{'':24s} from standing: {f['iterations']} it, {f['mean_mm']:.3f} / "
+              f"{f['max_mm']:.3f} mm, RNEA {f['rnea_check']['interior_mean_mm']:.3f} / "
+              f"{f['rnea_check']['interior_max_mm']:.3f} mm, held "
+              f"{f['rnea_check']['held_pose_mm']:.3f} mm")
     print(json.dumps(out))
     return 0
 

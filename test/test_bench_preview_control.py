@@ -114,5 +114,10 @@ def test_accuracy_smoke_forward():
     # stop keeps the ZMP in place.
     assert r["rnea_check"]["interior_mean_mm"] <= 0.2 and r["rnea_check"]["interior_max_mm"] <= 1.0
     assert r["rnea_check"]["held_pose_mm"] <= 2.0
+    # The first trajectory, from standing at rest, meets the same bounds.
+    f = r["from_standing"]
+    assert f["mean_mm"] <= 0.2 and f["max_mm"] <= 1.0
+    assert f["rnea_check"]["interior_mean_mm"] <= 0.2 and f["rnea_check"]["interior_max_mm"] <= 1.0
+    assert f["rnea_check"]["held_pose_mm"] <= 2.0
     assert r["converged"]["mean_mm"] < r["baseline"]["mean_mm"] / accuracy.TARGET_RATIO
     assert r["converged"]["max_mm"] < r["baseline"]["max_mm"]
