@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/cost.py [--repeat 3] [--grids 0.002,0.005,0.01,0.05]
                                   [--max-steps 20] [--png out/bench/cost.png]
+    .venv/bin/python bench/cost.py --side-by-side-only [--repeat 11]
 
 Sweep: a forward walk from standing (0.2 m steps, 1.0 s cycle) of 1 .. --max-steps walking
 steps plus the stopping step, on each grid, default GeneratorConfig otherwise (the iterations
@@ -19,7 +20,8 @@ step, one more and the 1.2 s stop = 5.2 s), connected at mid double support, 50 
 motion time" with 6 iterations on a dual Pentium III 1.1 GHz. Also the same case on the
 default 5 ms grid with the default tolerance. Side by side: the generator and the point-mass pipeline (preview-control COM plan plus the
 same leg IK, as bench/accuracy.py builds it) on the same connected 3-step forward walk, CPU
-time of each in the same run and their ratio. Prints one JSON object as its last line.
+time (and wall time) of each in the same run and their ratio; ``--side-by-side-only`` runs
+just that (seconds instead of minutes, to repeat it). Prints one JSON object as its last line.
 """
 
 import argparse
@@ -166,32 +168,47 @@ def side_by_side(repeat, validate, scenario="forward"):
     com0 = ev.com(first.root_pos[:1], first.root_rot[:1], first.q[:1], payload)[0]
     full = run_preview_control(gains, ref, np.vstack([com0[0, :2], np.zeros((2, 2))]))
     s_k = (full.zmp[:k] - ref[:k]).sum(0)
-    gen_cpu, val_cpu, base_cpu = [], [], []
+    gen_cpu, val_cpu, base_cpu, gen_wall, base_wall = [], [], [], [], []
     for _ in range(max(repeat, 7)):
-        c0 = time.process_time()
+        c0, w0 = time.process_time(), time.perf_counter()
         traj = gen.generate(conn, steps, **gkw)
-        c1 = time.process_time()
+        c1, w1 = time.process_time(), time.perf_counter()
         if validate is not None:
             validate(traj)
-        c2 = time.process_time()
+        c2, w2 = time.process_time(), time.perf_counter()
         root_xy, _ = accuracy.baseline_torso(ev, gains, traj.zmp_desired, full.states[k], s_k,
                                              traj, stance, payload)
-        c3 = time.process_time()
+        c3, w3 = time.process_time(), time.perf_counter()
         gen_cpu.append(c1 - c0)
         val_cpu.append(c2 - c1)
         base_cpu.append(c3 - c2)
+        gen_wall.append(w1 - w0)
+        base_wall.append(w3 - w2)
     med = statistics.median
     zmp_b, _ = ev.zmp(root_xy, traj, payload)
     out = {"scenario": scenario, "motion_time_s": traj.duration, "samples": int(traj.t.size),
            "generator_cpu_s": med(gen_cpu), "validation_cpu_s": med(val_cpu),
            "point_mass_pipeline_cpu_s": med(base_cpu),
            "ratio_generator_over_point_mass": med(gen_cpu) / med(base_cpu),
+           "generator_wall_s": med(gen_wall), "point_mass_pipeline_wall_s": med(base_wall),
+           "ratio_generator_over_point_mass_wall": med(gen_wall) / med(base_wall),
            "ratio_generator_plus_validation_over_point_mass":
                (med(gen_cpu) + med(val_cpu)) / med(base_cpu),
            "generator_zmp_error_mean_mm": float(traj.zmp_error.mean() * 1e3),
            "point_mass_zmp_error_mean_mm": float(
                np.linalg.norm(traj.zmp_desired - zmp_b, axis=1).mean() * 1e3)}
     return out
+
+
+def _print_side_by_side(sb):
+    print(f"side by side ({sb['scenario']}, {sb['motion_time_s']:.1f} s, cpu): generator "
+          f"{sb['generator_cpu_s'] * 1e3:.1f} ms (+ validation {sb['validation_cpu_s'] * 1e3:.1f}"
+          f" ms), point-mass pipeline {sb['point_mass_pipeline_cpu_s'] * 1e3:.1f} ms: ratio "
+          f"{sb['ratio_generator_over_point_mass']:.2f} "
+          f"({sb['ratio_generator_plus_validation_over_point_mass']:.2f} with validation); wall "
+          f"{sb['generator_wall_s'] * 1e3:.1f} vs {sb['point_mass_pipeline_wall_s'] * 1e3:.1f} ms"
+          f" (ratio {sb['ratio_generator_over_point_mass_wall']:.2f}); ZMP error "
+          f"{sb['generator_zmp_error_mean_mm']:.3f} vs {sb['point_mass_zmp_error_mean_mm']:.2f} mm")
 
 
 def _fit_dict(x, y):
@@ -280,7 +297,16 @@ def main(argv=None):
     ap.add_argument("--grids", default="0.002,0.005,0.01,0.05", help="sample steps [s]")
     ap.add_argument("--max-steps", type=int, default=20, help="walking steps 1 .. this")
     ap.add_argument("--png", default=None, help="write the log-log plot here")
+    ap.add_argument("--side-by-side-only", action="store_true",
+                    help="only the generator against the point-mass pipeline")
     args = ap.parse_args(argv)
+    if args.side_by_side_only:
+        load_start = os.getloadavg()
+        sb = side_by_side(max(1, args.repeat), _validator()[0])
+        _print_side_by_side(sb)
+        print(json.dumps({"side_by_side": sb, "load_average_start": load_start,
+                          "load_average_end": os.getloadavg(), "cpu_count": os.cpu_count()}))
+        return 0
     grids = tuple(float(g) for g in args.grids.split(",") if g)
     out = run(grids, tuple(range(1, args.max_steps + 1)), max(1, args.repeat), args.png)
     for k, f in list(out["fits"].items()) + [("all", out["fit_all_grids"])]:
@@ -296,13 +322,7 @@ def main(argv=None):
                   f"{r['generation_cpu_time_s'] * 1e3:.1f} ms cpu for {r['motion_time_s']:.1f} s "
                   f"({100 * r['cpu_time_ratio']:.2f} %), {r['iterations']} iterations, mean ZMP "
                   f"error {r['zmp_error_mean_mm_per_iteration'][-1]:.3f} mm")
-    sb = out["side_by_side"]
-    print(f"side by side ({sb['scenario']}, {sb['motion_time_s']:.1f} s, cpu): generator "
-          f"{sb['generator_cpu_s'] * 1e3:.1f} ms (+ validation {sb['validation_cpu_s'] * 1e3:.1f}"
-          f" ms), point-mass pipeline {sb['point_mass_pipeline_cpu_s'] * 1e3:.1f} ms: ratio "
-          f"{sb['ratio_generator_over_point_mass']:.2f} ({sb['ratio_generator_plus_validation_over_point_mass']:.2f}"
-          f" with validation); ZMP error {sb['generator_zmp_error_mean_mm']:.3f} vs "
-          f"{sb['point_mass_zmp_error_mean_mm']:.2f} mm")
+    _print_side_by_side(out["side_by_side"])
     print(f"validation: {out['validation']}")
     print(json.dumps(out))
     return 0
