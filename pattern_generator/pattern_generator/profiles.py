@@ -2,6 +2,10 @@
 
 import numpy as np
 
+#: Samples of the target that ``transition`` differentiates (its t = 0 derivatives need 4;
+#: one more keeps the second gradient's value at index 2, which they use, central).
+TRANSITION_HEAD = 5
+
 
 def smoothstep5(s):
     """Quintic 0 -> 1 on s in [0, 1] with zero first and second derivatives at both ends."""
@@ -46,7 +50,12 @@ def transition(t, start, start_velocity, start_acceleration, target, duration):
     if duration <= 0:
         return target
     dt = t[1] - t[0]
-    tv = np.gradient(target, dt, axis=0, edge_order=2)
+    # Only the target's velocity and acceleration at t = 0 are used: second-order one-sided
+    # differences there read its first four samples, and the gradient of the first
+    # TRANSITION_HEAD gives exactly the values the whole array's would (at a fraction of the
+    # cost on long trajectories).
+    head = target[:TRANSITION_HEAD]
+    tv = np.gradient(head, dt, axis=0, edge_order=2)
     ta = np.gradient(tv, dt, axis=0, edge_order=2)
     d0 = start - target[0]
     d1 = start_velocity - tv[0]
