@@ -80,3 +80,30 @@ trajectory_manager:
     # false: no reaction to a fall (the robot keeps being commanded).
     fall_reaction: true
 
+
+    # --- leg odometry (leg_odometry.py): the measured soles for planning ---
+    # From /joint_states (forward kinematics), /imu (roll/pitch; yaw if yaw_source: imu) and
+    # the sole wrenches (which sole carries the robot); no ground truth. The stance sole is
+    # held fixed on the floor, the other sole and the base follow through the legs; at each
+    # change of stance the new stance sole's estimate is chained.
+    odometry:
+      # Run the estimate and publish /walking/measured_soles.
+      enabled: true
+      # [s, sim time] a /joint_states sample goes into the estimate, and the estimate out on
+      # /walking/measured_soles, at most this often.
+      publish_period: 0.01
+      # [N] a sole with less normal force never becomes the stance sole.
+      contact_force: 50.0
+      # [N] the other sole becomes the stance when its normal force exceeds the stance's by
+      # this much (hysteresis against the landing impact's flicker).
+      switch_margin: 20.0
+      # kinematics: the stance sole keeps its yaw (the base's yaw through the legs); imu: the
+      # IMU's yaw (offset to agree at the first sample; a turning stance sole is then seen,
+      # the gyro's drift too).
+      yaw_source: imu
+      # [m] z of the flat floor in odom.
+      ground_height: 0.0
+      # [m, m, rad] base_link's pose in odom at the first sample (the generator's start pose).
+      initial_x: 0.0
+      initial_y: 0.0
+      initial_yaw: 0.0

@@ -72,8 +72,9 @@ class OdometryParams:
     - ``initial_x``, ``initial_y`` [m], ``initial_yaw`` [rad]: the base's pose in odom at the
       first sample (the generator's start pose: the origin, facing +x);
     - ``enabled``: the node runs the estimate and publishes /walking/measured_soles;
-    - ``publish_period`` [s, sim time]: /walking/measured_soles at most this often (the
-      estimate itself takes every /joint_states sample).
+    - ``publish_period`` [s, sim time]: the node takes a /joint_states sample into the
+      estimate and publishes /walking/measured_soles at most this often (a double support
+      lasts 0.14 s or more: many samples to change stance in).
     """
 
     enabled: bool = True
@@ -183,38 +184,64 @@ class SoleKinematics:
     def __init__(self, urdf_text, joint_names=None):
         self.tree = KinematicTree(urdf_text)
         self.joint_names = tuple(joint_names or self.tree.moving_names)
-        self._index = self.tree.index_of(self.joint_names)
-        self._joint_of = {}
-        moving = {j.child: k for k, j in enumerate(self.tree.moving)}
-        fixed = {j.child: j for j in self.tree.fixed}
-        parent_of = {j.child: j.parent for j in self.tree.joints}
-        self._chains = {}
+        where = {n: k for k, n in enumerate(self.joint_names)}
+        parent_of = {j.child: j for j in self.tree.joints}
+        # Every joint between base_link and the three frames, each chain base -> frame as
+        # (index into the joint list); per joint its origin (xyz, R) and, if it moves, the
+        # column of q and the axis' cross-product matrices (Rodrigues: R(q) = I + sin q K
+        # + (1 - cos q) K^2), so that one sample is a handful of batched numpy operations.
+        joints, index, self._chains = [], {}, {}
         for frame in (*SOLE_FRAMES.values(), IMU_FRAME):
             chain, link = [], frame
             while link != BASE_FRAME:
                 if link not in parent_of:
                     raise InvalidMeasurement(f"{frame} is not below {BASE_FRAME} in the URDF")
-                chain.append(("m", moving[link]) if link in moving else ("f", fixed[link]))
-                link = parent_of[link]
+                j = parent_of[link]
+                if j.name not in index:
+                    index[j.name] = len(joints)
+                    joints.append(j)
+                chain.append(index[j.name])
+                link = j.parent
             self._chains[frame] = chain[::-1]
+        self._xyz = np.array([j.xyz for j in joints], float)
+        self._rot = np.array([quat_to_matrix(j.quat) for j in joints])
+        moving = [k for k, j in enumerate(joints) if j.type in ("revolute", "continuous")]
+        missing = [joints[k].name for k in moving if joints[k].name not in where]
+        if missing or any(j.type == "prismatic" for j in joints):
+            raise InvalidMeasurement(f"leg joints missing from joint_names: {missing}")
+        self._moving = np.array(moving, int)
+        self._columns = np.array([where[joints[k].name] for k in moving], int)
+        axes = np.array([joints[k].axis for k in moving], float).reshape(-1, 3)
+        kx = np.zeros((axes.shape[0], 3, 3))
+        kx[:, 0, 1], kx[:, 0, 2], kx[:, 1, 2] = -axes[:, 2], axes[:, 1], -axes[:, 0]
+        kx[:, 1, 0], kx[:, 2, 0], kx[:, 2, 1] = axes[:, 2], -axes[:, 1], axes[:, 0]
+        self._k = kx
+        self._k2 = kx @ kx
+        # Homogeneous transforms of the joints' origins, plus one identity (padding) at the
+        # end; the chains padded to one length, so that composing them is L batched products.
+        n = len(joints)
+        self._origin = np.tile(np.eye(4), (n + 1, 1, 1))
+        self._origin[:n, :3, :3] = self._rot
+        self._origin[:n, :3, 3] = self._xyz
+        self._frames = tuple(self._chains)
+        length = max(len(c) for c in self._chains.values())
+        self._padded = np.full((len(self._frames), length), n, int)
+        for i, frame in enumerate(self._frames):
+            self._padded[i, :len(self._chains[frame])] = self._chains[frame]
 
     def solve(self, q):
         """{frame: (position (3,), rotation (3, 3))} of l_sole, r_sole, imu_link in base_link
         for joint positions ``q`` [rad] (in ``joint_names`` order)."""
-        q = np.asarray(q, float)
-        moving = self.tree.moving_transforms(q[self._index])
-        out = {}
-        for frame, chain in self._chains.items():
-            p, r = np.zeros(3), np.eye(3)
-            for kind, item in chain:
-                if kind == "m":
-                    _, _, xyz, quat = moving[item]
-                else:
-                    xyz, quat = item.xyz, item.quat
-                p = p + r @ np.asarray(xyz, float)
-                r = r @ quat_to_matrix(quat)
-            out[frame] = (p, r)
-        return out
+        angle = np.asarray(q, float)[self._columns]
+        m = self._origin.copy()
+        m[self._moving, :3, :3] = self._rot[self._moving] @ (
+            np.eye(3) + np.sin(angle)[:, None, None] * self._k
+            + (1.0 - np.cos(angle))[:, None, None] * self._k2)
+        t = m[self._padded[:, 0]]
+        for step in range(1, self._padded.shape[1]):
+            t = t @ m[self._padded[:, step]]
+        return {frame: (t[i, :3, 3].copy(), t[i, :3, :3].copy())
+                for i, frame in enumerate(self._frames)}
 
 
 class LegOdometry:

@@ -11,6 +11,7 @@ README.md of this package. Run: ``ros2 run trajectory_manager trajectory_manager
 """
 
 import array
+import dataclasses
 import math
 import time
 
@@ -18,8 +19,8 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PointStamped, PoseStamped
-from h7_description import JOINT_NAMES
+from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
+from h7_description import JOINT_NAMES, urdf_path
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -35,6 +36,8 @@ from .acceptance import Reason
 from .errors import InvalidParameter, MalformedTrajectory, TrajectoryManagerError
 from .fall_reaction import is_fall
 from .info import parse_info
+from .leg_odometry import (SIDES, SOLE_FRAMES, InvalidMeasurement, LegOdometry,
+                           OdometryParams, SoleKinematics, matrix_to_quat)
 from .manager import TrajectoryManager
 from .params import flat_defaults, from_flat
 from .store import make_trajectory
@@ -92,6 +95,38 @@ def trajectory_arrays(msg, max_points):
     return to_sec(msg.header.stamp), list(msg.joint_names), tfs, pos, vel
 
 
+def _odometry_defaults():
+    """odometry.* parameter name -> default (leg_odometry.OdometryParams)."""
+    return {f.name: f.default for f in dataclasses.fields(OdometryParams)}
+
+
+def _urdf_text():
+    with open(urdf_path()) as f:
+        return f.read()
+
+
+def measured_soles_message(est, stamp):
+    """/walking/measured_soles (nav_msgs/Path, docs/interfaces.md) of a SoleEstimate: poses[0]
+    the stance sole, poses[1] the other (frame_id l_sole / r_sole), poses[2] base_link; all in
+    odom, stamped with the /joint_states sample ``stamp``."""
+    out = Path()
+    out.header.stamp = stamp
+    out.header.frame_id = "odom"
+    k = SIDES.index(est.stance)
+    rows = [(SOLE_FRAMES[SIDES[k]], est.sole_positions[k], est.sole_rotations[k]),
+            (SOLE_FRAMES[SIDES[1 - k]], est.sole_positions[1 - k], est.sole_rotations[1 - k]),
+            ("base_link", est.base_position, est.base_rotation)]
+    for frame, pos, rot in rows:
+        ps = PoseStamped()
+        ps.header.stamp = stamp
+        ps.header.frame_id = frame
+        ps.pose.position.x, ps.pose.position.y, ps.pose.position.z = (float(v) for v in pos)
+        o = ps.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in matrix_to_quat(rot))
+        out.poses.append(ps)
+    return out
+
+
 class TrajectoryManagerNode(Node):
     """The trajectory manager node; all state lives in the core TrajectoryManager."""
 
@@ -119,6 +154,15 @@ class TrajectoryManagerNode(Node):
         self._dropped_inputs = 0
         self._stall_time, self._stall_wall = None, time.monotonic()
         self.resends = 0          # buffered references sent again because sim time stood still
+        for name, default in _odometry_defaults().items():
+            self.declare_parameter(f"odometry.{name}", default)
+        self.odometry_params = self._odometry_params()
+        self.odometry = LegOdometry(SoleKinematics(_urdf_text(), JOINT_NAMES),
+                                    self.odometry_params)
+        self._imu_orientation = None      # last /imu orientation (x, y, z, w)
+        self._sole_force = [0.0, 0.0]     # last normal force on the l, r sole [N]
+        self._joint_order = (None, None)  # (names tuple, index array into JOINT_NAMES order)
+        self._last_soles_pub = -math.inf
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -145,6 +189,10 @@ class TrajectoryManagerNode(Node):
         self.create_subscription(JointState, "/joint_states", g(self._on_joint_states),
                                  qos_profile_sensor_data)
         self.create_subscription(Imu, "/imu", g(self._on_imu), qos_profile_sensor_data)
+        for k, side in enumerate(SIDES):
+            self.create_subscription(WrenchStamped, f"/{SOLE_FRAMES[side]}/wrench",
+                                     g(self._sole_wrench_callback(k)), qos_profile_sensor_data)
+        self.pub_soles = self.create_publisher(Path, "/walking/measured_soles", 10)
         self._steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.timer = self.create_timer(self.pub_params.wall_timer_period, g(self._on_timer),
                                        clock=self._steady)
@@ -161,12 +209,31 @@ class TrajectoryManagerNode(Node):
                 values[p.name] = p.value
         return values
 
+    def _odometry_params(self, changes=()):
+        values = {name: self.get_parameter(f"odometry.{name}").value
+                  for name in _odometry_defaults()}
+        for p in changes:
+            if p.name.startswith("odometry.") and p.name[9:] in values:
+                values[p.name[9:]] = p.value
+        for name, default in _odometry_defaults().items():
+            v = values[name]
+            if isinstance(default, bool) != isinstance(v, bool) or (
+                    isinstance(default, float) and not isinstance(v, (int, float))) or (
+                    isinstance(default, str) and not isinstance(v, str)):
+                raise InvalidParameter(f"odometry.{name}", v, f"a {type(default).__name__}")
+            values[name] = float(v) if isinstance(default, float) else v
+        return OdometryParams(**values).validate()
+
     def _on_set_parameters(self, changes):
         try:
             manager_params, pub_params = from_flat(self._param_values(changes))
+            odometry_params = self._odometry_params(changes)
             self.manager.set_params(manager_params)
         except InvalidParameter as exc:
             return SetParametersResult(successful=False, reason=str(exc))
+        if odometry_params != self.odometry_params:
+            self.odometry_params = odometry_params
+            self.odometry = LegOdometry(self.odometry.kin, odometry_params)
         self.manager_params, self.pub_params = manager_params, pub_params
         self.streamer.params = manager_params.stream
         return SetParametersResult(successful=True)
@@ -207,6 +274,8 @@ class TrajectoryManagerNode(Node):
             self._asked_wall.clear()
             self._arrival_wall.clear()
             self._last_executed = self._last_zmp = -math.inf
+            self.odometry.reset()
+            self._last_soles_pub = -math.inf
         self._sim_now = t
         self._update()
 
@@ -229,11 +298,52 @@ class TrajectoryManagerNode(Node):
         stamp = to_sec(msg.header.stamp)
         self.manager.feedback(self._now(), time.monotonic(),
                               stamp if math.isfinite(stamp) and stamp > 0.0 else None)
+        if self.odometry_params.enabled and self._imu_orientation is not None:
+            self._update_odometry(msg, stamp)
+
+    def _update_odometry(self, msg, stamp):
+        """Leg odometry (leg_odometry.py) on a /joint_states sample every
+        odometry.publish_period (with the last /imu orientation and sole forces), published on
+        /walking/measured_soles."""
+        if stamp - self._last_soles_pub < self.odometry_params.publish_period - 1e-9 \
+                and stamp >= self._last_soles_pub:
+            return
+        names = tuple(msg.name)
+        if names != self._joint_order[0]:
+            where = {n: k for k, n in enumerate(names)}
+            missing = [n for n in JOINT_NAMES if n not in where]
+            if missing:
+                self._warn(f"/joint_states lacks {missing[:3]}...: no leg odometry")
+                return
+            self._joint_order = (names, np.array([where[n] for n in JOINT_NAMES], int))
+        q = np.asarray(msg.position, float)
+        if q.shape != (len(names),):
+            self._warn(f"/joint_states with {len(names)} names, {q.shape[0]} positions: "
+                       "no leg odometry")
+            return
+        try:
+            est = self.odometry.update(stamp, q[self._joint_order[1]], self._imu_orientation,
+                                       self._sole_force)
+        except InvalidMeasurement as exc:
+            self._warn(f"leg odometry: {exc}")
+            return
+        self._last_soles_pub = stamp
+        self.pub_soles.publish(measured_soles_message(est, msg.header.stamp))
+
+    def _sole_wrench_callback(self, k):
+        def on_wrench(msg):
+            fz = msg.wrench.force.z
+            if math.isfinite(fz):
+                self._sole_force[k] = float(fz)
+        on_wrench.__name__ = f"_on_{SIDES[k]}_sole_wrench"
+        return on_wrench
 
     def _on_imu(self, msg):
+        o = msg.orientation
+        if all(math.isfinite(v) for v in (o.x, o.y, o.z, o.w)):
+            self._imu_orientation = (o.x, o.y, o.z, o.w)
         if self.manager.fallen is not None:
             return
-        o = msg.orientation
         fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall)
         if fallen:
             self.get_logger().error(f"fall detected at {self._now():.3f} s: {reason}: "
