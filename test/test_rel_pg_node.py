@@ -478,6 +478,81 @@ def test_rel_pg_bad_parameters_refused(pg, name, value):
     assert not result.successful and result.reason, (name, value)
 
 
+def _measured(h, t, feet, shift=(0.0, 0.0), nan=False):
+    """Publish /walking/measured_soles at sim time ``t``: ``feet`` {side: PoseStamped}
+    shifted by ``shift`` [m] (as the trajectory manager's leg odometry would)."""
+    out = Path()
+    out.header.stamp.sec, out.header.stamp.nanosec = _stamp(t)
+    out.header.frame_id = "odom"
+    for side in ("l", "r"):
+        ps = PoseStamped()
+        ps.header.stamp.sec, ps.header.stamp.nanosec = _stamp(t)
+        ps.header.frame_id = f"{side}_sole"
+        ps.pose.position.x = math.nan if nan else feet[side].pose.position.x + shift[0]
+        ps.pose.position.y = feet[side].pose.position.y + shift[1]
+        ps.pose.orientation = feet[side].pose.orientation
+        out.poses.append(ps)
+    h.soles.publish(out)
+    h.spin_for(0.3)
+
+
+def test_rel_pg_a_stance_sole_measured_2cm_away_is_planned_from_there(pg):
+    """The same connection asked three times: without a measured sole (the planned ones), with
+    the next swing foot measured 2 cm forward and 1 cm left (the plan request carries both
+    soles moved with it; the trajectory starts there, its joints exactly those of the plan
+    from the planned soles), with a stale or non-finite estimate (ignored, planned soles)."""
+    if not hasattr(pg, "soles"):
+        pg.soles = pg.node.create_publisher(Path, "/walking/measured_soles", 10)
+        assert pg.spin_until(lambda: pg.soles.get_subscription_count() > 0)
+        pg.spin_for(0.5)
+    level, v, _ = pg.stand_request(command=(0.15, 0.0, 0.0))
+    assert level == 0, v
+    nct = float(v["next_connection_time"])
+    pg.now = nct - 0.25
+
+    def ask_walking():
+        pg.plan_requests.clear()
+        key = round(nct * 1e6)
+        pg.roots.pop(key, None)
+        pg.trajs.pop(key, None)
+        level, w, traj = pg.ask(nct, frame_id=v["trajectory_id"])
+        assert level == 0 and w["connected_to"] == v["trajectory_id"], w
+        assert pg.plan_requests, "no plan request"
+        req = pg.plan_requests[-1]
+        assert pg.spin_until(lambda: key in pg.roots)
+        return w, traj, req, pg.roots[key]
+
+    w0, traj0, req0, root0 = ask_walking()
+    planned = {p.header.frame_id[0]: p for p in req0.poses[:2]}
+    _measured(pg, pg.now, planned, shift=(0.02, 0.01))
+    w1, traj1, req1, root1 = ask_walking()
+    assert w1["measured_soles"] == "used", w1
+    assert w1["measured_soles_anchor"] == req0.poses[0].header.frame_id
+    assert float(w1["sole_correction_x_m"]) == pytest.approx(0.02, abs=1e-9)
+    assert float(w1["sole_correction_y_m"]) == pytest.approx(0.01, abs=1e-9)
+    for a, b in zip(req0.poses[:2], req1.poses[:2]):
+        assert a.header.frame_id == b.header.frame_id
+        assert b.pose.position.x - a.pose.position.x == pytest.approx(0.02, abs=1e-9)
+        assert b.pose.position.y - a.pose.position.y == pytest.approx(0.01, abs=1e-9)
+    # The trajectory starts from there: its root 2 cm forward, 1 cm left; its joints at the
+    # connection are the other's (what the robot executes is continuous either way).
+    assert root1.poses[0].pose.position.x - root0.poses[0].pose.position.x == \
+        pytest.approx(0.02, abs=1e-6)
+    assert root1.poses[0].pose.position.y - root0.poses[0].pose.position.y == \
+        pytest.approx(0.01, abs=1e-6)
+    assert max(abs(x - y) for x, y in zip(traj0.points[0].positions,
+                                          traj1.points[0].positions)) < 1e-9
+    # A stale estimate (1 s before the request) and a non-finite one are not used.
+    _measured(pg, pg.now - 1.0, planned, shift=(0.02, 0.01))
+    w2, _, req2, _ = ask_walking()
+    assert w2["measured_soles"] == "stale", w2
+    assert req2.poses[0].pose.position.x == pytest.approx(req0.poses[0].pose.position.x,
+                                                          abs=1e-9)
+    assert _logged(pg, "old at the request")
+    _measured(pg, pg.now, planned, shift=(0.05, 0.0), nan=True)
+    assert _logged(pg, "measured_soles is not finite")
+
+
 def test_rel_pg_still_generates_after_everything(pg):
     level, v, _ = pg.stand_request(command=(0.2, 0.05, 0.2))
     assert level == 0 and v["validation"] == "ok", v

@@ -37,6 +37,18 @@ pattern_generator:
     # are always points; the manager samples Hermite splines through them): 20 ms leaves
     # < 1e-4 rad against the validated 5 ms grid in a 4x smaller message.
     publish_period: 0.02
+    # Plan from the measured soles (/walking/measured_soles, the trajectory manager's leg
+    # odometry): the state at t2 is moved rigidly (a shift and a turn about z; no joint
+    # changes, so the splice stays continuous) so that the sole planted from the request to t2
+    # (the next swing foot) is where it is measured; the footprints are then planned from it.
+    plan_from_measured_soles: true
+    # [s, sim time] an estimate further than this from the request's time is not used (the
+    # planned soles then): the anchor sole has been on the floor for 0.45 s or more at the
+    # request, so a 0.3 s old sample still measures it.
+    measured_soles_max_age: 0.3
+    # [m], [rad] a correction larger than this is not used (planned soles, warning).
+    max_sole_correction: 0.25
+    max_sole_correction_yaw: 0.5
     # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and
     # fail validation on purpose. Off in normal use.
     debug_publish_delay: 0.0

@@ -1,5 +1,8 @@
 """The state a trajectory hands over at its connection time (paper section 2.3)."""
 
+import math
+from dataclasses import replace
+
 import numpy as np
 
 from .footprints import Footprint
@@ -61,3 +64,53 @@ def _landed_before(traj, i, rel):
     singles = [ph for ph in traj.timeline.phases if ph.kind == "single"]
     return singles[i].end <= rel + 1e-9 and (i + 1 >= len(singles) or singles[i + 1].start
                                              > rel - 1e-9)
+
+
+def _wrap(angle):
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def anchored_to(conn, side, x, y, yaw):
+    """``conn`` moved rigidly in the ground plane so that its sole ``side`` is at the measured
+    (``x`` [m], ``y`` [m], ``yaw`` [rad]) in odom; returns (ConnectionState, (dx, dy, dyaw)):
+    the moved state and the correction (the moved sole minus the planned one, odom [m, m,
+    rad]).
+
+    This is how a measured sole is reconciled with the executing trajectory's continuity: the
+    transform (a turn about z by dyaw and a shift) moves the root's position, velocity and
+    acceleration, its yaw, the planted feet and the previous plan's next landing (Figure 3b's
+    P) together. It changes none of the joint positions, velocities and accelerations, so the
+    new trajectory continues the executing one exactly in what the robot executes (its joints),
+    and its root, ZMP and footprints are planned in odom relative to where the sole really is:
+    the next landings correct the drift. Roll, pitch and their rates are about the yawed
+    frame and do not change.
+    """
+    foot = conn.feet[side]
+    dyaw = _wrap(float(yaw) - foot.yaw)
+    c, s = math.cos(dyaw), math.sin(dyaw)
+    rot = np.array([[c, -s], [s, c]])
+    shift = np.array([x, y], float) - rot @ np.array([foot.x, foot.y])
+
+    def point(v):
+        out = np.array(v, float)
+        out[:2] = rot @ out[:2] + shift
+        return out
+
+    def vector(v):
+        out = np.array(v, float)
+        out[:2] = rot @ out[:2]
+        return out
+
+    def footprint(f):
+        if f is None:
+            return None
+        px, py = rot @ np.array([f.x, f.y]) + shift
+        return Footprint(f.side, float(px), float(py), float(f.yaw + dyaw))
+
+    rpy = np.array(conn.root_rpy, float)
+    rpy[2] += dyaw
+    moved = replace(conn, root_pos=point(conn.root_pos), root_vel=vector(conn.root_vel),
+                    root_acc=vector(conn.root_acc), root_rpy=rpy,
+                    feet={k: footprint(f) for k, f in conn.feet.items()},
+                    previous_next_landing=footprint(conn.previous_next_landing))
+    return moved, (float(x - foot.x), float(y - foot.y), dyaw)

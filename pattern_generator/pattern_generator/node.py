@@ -30,7 +30,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 import h7_description as h7
 
 from .config import GeneratorConfig
-from .connection import connection_state
+from .connection import anchored_to, connection_state
 from .degrade import Attempt, DegradeSettings, relaxed_plan, search
 from .errors import PatternGeneratorError
 from .footprints import Footprint, Step
@@ -59,6 +59,8 @@ class PlanRequest:
     msg: Path
     asked: float
     sent: float
+    #: how the plan was anchored (trajectory_info values: measured_soles, sole_correction_*)
+    anchoring: dict = None
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,18 @@ class NodeSettings:
     #: the validated 5 ms grid and a 4x smaller message (a 2 s-cycle plan was 1100 points,
     #: 640 kB; a large message's lost fragment waits for the next DDS heartbeat, seconds).
     publish_period: float = 0.02
+    #: Plan from the measured soles (/walking/measured_soles, the trajectory manager's leg
+    #: odometry): the state at t2 is moved rigidly so that the sole planted from the request to
+    #: t2 (the next swing foot) is where it is measured (connection.anchored_to). An estimate
+    #: further than measured_soles_max_age [s, sim time] from the request (that sole has been
+    #: on the floor for 0.45 s or more at the request, 0.7 s cycle: an estimate 0.3 s old
+    #: still measures it; the manager's 100 Hz stream lags the /clock under load), or a
+    #: correction larger than max_sole_correction [m] / max_sole_correction_yaw [rad], is
+    #: not used (the plan then continues the executing one's soles, as without an estimate).
+    plan_from_measured_soles: bool = True
+    measured_soles_max_age: float = 0.3
+    max_sole_correction: float = 0.25
+    max_sole_correction_yaw: float = 0.5
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
     #: it late), and fail validation on purpose.
     debug_publish_delay: float = 0.0
@@ -234,6 +248,9 @@ class PatternGeneratorNode(Node):
         self.create_subscription(DiagnosticArray, "/diagnostics", g(self._on_diagnostics),
                                  QoSProfile(depth=50))
         self.executed_q = None                # last /walking/executed positions (36,) [rad]
+        self.measured_soles = None            # (sample time [s], {side: (x, y, yaw)})
+        self.create_subscription(Path, "/walking/measured_soles", g(self._on_measured_soles),
+                                 QUEUE)
         self.create_subscription(JointState, "/walking/executed", g(self._on_executed), QUEUE)
         self.pub_plan = self.create_publisher(Path, "/walking/plan_request", QUEUE)
         self.pub_traj = self.create_publisher(JointTrajectory, "/walking/joint_trajectory", QUEUE)
@@ -382,6 +399,50 @@ class PatternGeneratorNode(Node):
             return
         self.executed_q = q
 
+    def _on_measured_soles(self, msg):
+        soles = {}
+        for ps in msg.poses:
+            side = SOLE_SIDES.get(ps.header.frame_id)
+            if side is None:
+                continue  # the base_link pose
+            v = (ps.pose.position.x, ps.pose.position.y, _yaw(ps.pose.orientation))
+            if not all(math.isfinite(x) for x in v):
+                self._warn("/walking/measured_soles is not finite: ignored", key="measured")
+                return
+            soles[side] = v
+        if set(soles) != {"l", "r"}:
+            self._warn(f"/walking/measured_soles with soles {sorted(soles)}: ignored",
+                       key="measured")
+            return
+        self.measured_soles = (_seconds(msg.header.stamp), soles)
+
+    def _anchored(self, conn, now):
+        """(conn moved onto the measured sole of its next swing foot, values for the info)."""
+        st = self.settings
+        if not st.plan_from_measured_soles:
+            return conn, {"measured_soles": "off"}
+        if self.measured_soles is None:
+            return conn, {"measured_soles": "none"}
+        stamp, soles = self.measured_soles
+        age = now - stamp
+        if not abs(age) <= st.measured_soles_max_age:
+            self._warn(f"measured soles {age:.3f} s old at the request: planned soles used",
+                       key="measured_stale")
+            return conn, {"measured_soles": "stale", "measured_soles_age_s": f"{age:.4f}"}
+        side = conn.next_swing
+        moved, (dx, dy, dyaw) = anchored_to(conn, side, *soles[side])
+        if math.hypot(dx, dy) > st.max_sole_correction or abs(dyaw) > st.max_sole_correction_yaw:
+            self._warn(f"measured {side} sole {math.hypot(dx, dy):.3f} m, {dyaw:.3f} rad from "
+                       "the plan (more than max_sole_correction): planned soles used",
+                       key="measured_far")
+            return conn, {"measured_soles": "too_far", "sole_correction_x_m": f"{dx:.6f}",
+                          "sole_correction_y_m": f"{dy:.6f}",
+                          "sole_correction_yaw_rad": f"{dyaw:.6f}"}
+        return moved, {"measured_soles": "used", "measured_soles_anchor": SIDE_SOLES[side],
+                       "measured_soles_age_s": f"{age:.4f}",
+                       "sole_correction_x_m": f"{dx:.6f}", "sole_correction_y_m": f"{dy:.6f}",
+                       "sole_correction_yaw_rad": f"{dyaw:.6f}"}
+
     def _standing_at(self, t2, traj=None):
         """Standing state at t2: the end of ``traj`` (default: the last accepted trajectory),
         else the pose the manager executes (/walking/executed: after a restart of this node),
@@ -433,6 +494,7 @@ class PatternGeneratorNode(Node):
             else:
                 self._refuse(t2, "no_planner")
             return
+        conn, anchoring = self._anchored(conn, now)
         req = Path()
         req.header.stamp = msg.stamp
         req.header.frame_id = "standing" if standing else "walking"
@@ -455,7 +517,7 @@ class PatternGeneratorNode(Node):
             req.poses.append(ps)
         asked = time.monotonic()
         self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = PlanRequest(
-            conn, standing, req, asked, asked)
+            conn, standing, req, asked, asked, anchoring)
         self.pub_plan.publish(req)
 
     def _on_footprints(self, msg):
@@ -503,6 +565,7 @@ class PatternGeneratorNode(Node):
         # splits the request-to-answer time into its hops with it.
         values["request_received_wall"] = f"{pending.asked:.6f}"
         values["attempts"] = len(outcome.attempts)
+        values.update(pending.anchoring or {})
         if outcome.degraded:
             values.update(degraded=best.relaxation.reason, given_up=best.relaxation.given_up(),
                           command_scale=f"{best.relaxation.scale:.4g}",
