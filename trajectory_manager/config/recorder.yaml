@@ -20,6 +20,7 @@ recorder:
       - /walking/root_trajectory
       - /walking/desired_zmp
       - /walking/planned_footprints
+      - /walking/measured_soles
       - /joint_commands
       - /walking/executed
       - /walking/phase

@@ -11,6 +11,7 @@ README.md of this package. Run: ``ros2 run trajectory_manager trajectory_manager
 """
 
 import array
+import collections
 import dataclasses
 import math
 import time
@@ -50,6 +51,8 @@ LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
 TIME_RESET_THRESHOLD = 1.0
 #: Pairing key resolution: start times equal to the microsecond belong together [s].
 KEY_RESOLUTION = 1e-6
+#: /imu samples kept to pair with /joint_states of the same stamp (the leg odometry).
+IMU_HISTORY = 50
 
 
 def to_sec(stamp):
@@ -160,6 +163,7 @@ class TrajectoryManagerNode(Node):
         self.odometry = LegOdometry(SoleKinematics(_urdf_text(), JOINT_NAMES),
                                     self.odometry_params)
         self._imu_orientation = None      # last /imu orientation (x, y, z, w)
+        self._imu_recent = collections.deque(maxlen=IMU_HISTORY)  # (stamp [s], orientation)
         self._sole_force = [0.0, 0.0]     # last normal force on the l, r sole [N]
         self._joint_order = (None, None)  # (names tuple, index array into JOINT_NAMES order)
         self._last_soles_pub = -math.inf
@@ -275,6 +279,7 @@ class TrajectoryManagerNode(Node):
             self._arrival_wall.clear()
             self._last_executed = self._last_zmp = -math.inf
             self.odometry.reset()
+            self._imu_recent.clear()
             self._last_soles_pub = -math.inf
         self._sim_now = t
         self._update()
@@ -321,9 +326,15 @@ class TrajectoryManagerNode(Node):
             self._warn(f"/joint_states with {len(names)} names, {q.shape[0]} positions: "
                        "no leg odometry")
             return
+        # The IMU sample of the same tick (the simulator stamps them alike), else the latest
+        # before it: an IMU a few ticks off the joints turns the whole estimate while turning.
+        imu = self._imu_orientation
+        for t_imu, o in reversed(self._imu_recent):
+            if t_imu <= stamp + 1e-6:
+                imu = o
+                break
         try:
-            est = self.odometry.update(stamp, q[self._joint_order[1]], self._imu_orientation,
-                                       self._sole_force)
+            est = self.odometry.update(stamp, q[self._joint_order[1]], imu, self._sole_force)
         except InvalidMeasurement as exc:
             self._warn(f"leg odometry: {exc}")
             return
@@ -342,6 +353,7 @@ class TrajectoryManagerNode(Node):
         o = msg.orientation
         if all(math.isfinite(v) for v in (o.x, o.y, o.z, o.w)):
             self._imu_orientation = (o.x, o.y, o.z, o.w)
+            self._imu_recent.append((to_sec(msg.header.stamp), self._imu_orientation))
         if self.manager.fallen is not None:
             return
         fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall)

@@ -64,7 +64,7 @@ PROJECT_TOPICS = (
     "/walking/payload", "/walking/generation_request", "/walking/plan_request",
     "/walking/footprints", "/walking/joint_trajectory", "/walking/trajectory_info",
     "/walking/root_trajectory", "/walking/desired_zmp", "/walking/planned_footprints",
-    "/joint_commands", "/walking/executed", "/walking/phase", "/zmp/desired", "/clock",
+    "/walking/measured_soles", "/joint_commands", "/walking/executed", "/walking/phase", "/zmp/desired", "/clock",
     "/joint_states", "/imu", "/l_sole/wrench", "/r_sole/wrench", "/zmp/measured", "/odom",
     "/balancer/reference", "/balancer/correction", "/sim/external_wrench", "/diagnostics",
 )
