@@ -51,7 +51,7 @@ LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
 TIME_RESET_THRESHOLD = 1.0
 #: Pairing key resolution: start times equal to the microsecond belong together [s].
 KEY_RESOLUTION = 1e-6
-#: /imu samples kept to pair with /joint_states of the same stamp (the leg odometry).
+#: /imu and sole wrench samples kept to pair with /joint_states of the same stamp (odometry).
 IMU_HISTORY = 50
 
 
@@ -96,6 +96,19 @@ def trajectory_arrays(msg, max_points):
     pos = np.array([p.positions for p in points], dtype=float).reshape(n, width)
     vel = np.array([p.velocities for p in points], dtype=float).reshape(n, width)
     return to_sec(msg.header.stamp), list(msg.joint_names), tfs, pos, vel
+
+
+def _nearest(samples, t):
+    """The value of (stamp, value) ``samples`` nearest to ``t`` (an exact stamp first), or
+    None if there are none."""
+    best, gap = None, math.inf
+    for ts, value in reversed(samples):
+        d = abs(ts - t)
+        if d < gap:
+            best, gap = value, d
+        if ts < t - 1e-6:
+            break
+    return best
 
 
 def _odometry_defaults():
@@ -163,8 +176,10 @@ class TrajectoryManagerNode(Node):
         self.odometry = LegOdometry(SoleKinematics(_urdf_text(), JOINT_NAMES),
                                     self.odometry_params)
         self._imu_orientation = None      # last /imu orientation (x, y, z, w)
-        self._imu_recent = collections.deque(maxlen=IMU_HISTORY)  # (stamp [s], orientation)
-        self._sole_force = [0.0, 0.0]     # last normal force on the l, r sole [N]
+        # Recent sensor samples (stamp [s], value) to pair with /joint_states by stamp.
+        self._imu_recent = collections.deque(maxlen=IMU_HISTORY)
+        self._force_recent = [collections.deque(maxlen=IMU_HISTORY) for _ in SIDES]
+        self._odometry_pending = None     # (stamp, q (36,), header stamp) waiting for its IMU
         self._joint_order = (None, None)  # (names tuple, index array into JOINT_NAMES order)
         self._last_soles_pub = -math.inf
         self.add_on_set_parameters_callback(self._on_set_parameters)
@@ -280,6 +295,9 @@ class TrajectoryManagerNode(Node):
             self._last_executed = self._last_zmp = -math.inf
             self.odometry.reset()
             self._imu_recent.clear()
+            for f in self._force_recent:
+                f.clear()
+            self._odometry_pending = None
             self._last_soles_pub = -math.inf
         self._sim_now = t
         self._update()
@@ -308,8 +326,8 @@ class TrajectoryManagerNode(Node):
 
     def _update_odometry(self, msg, stamp):
         """Leg odometry (leg_odometry.py) on a /joint_states sample every
-        odometry.publish_period (with the last /imu orientation and sole forces), published on
-        /walking/measured_soles."""
+        odometry.publish_period, with the /imu and sole forces of its stamp (_run_odometry),
+        published on /walking/measured_soles."""
         if stamp - self._last_soles_pub < self.odometry_params.publish_period - 1e-9 \
                 and stamp >= self._last_soles_pub:
             return
@@ -326,26 +344,42 @@ class TrajectoryManagerNode(Node):
             self._warn(f"/joint_states with {len(names)} names, {q.shape[0]} positions: "
                        "no leg odometry")
             return
-        # The IMU sample of the same tick (the simulator stamps them alike), else the latest
-        # before it: an IMU a few ticks off the joints turns the whole estimate while turning.
-        imu = self._imu_orientation
-        for t_imu, o in reversed(self._imu_recent):
-            if t_imu <= stamp + 1e-6:
-                imu = o
-                break
+        if self._odometry_pending is not None:
+            self._run_odometry(final=True)   # its IMU never came: the nearest one
+        self._odometry_pending = (stamp, q[self._joint_order[1]], msg.header.stamp)
+        self._last_soles_pub = stamp
+        self._run_odometry()
+
+    def _run_odometry(self, final=False):
+        """The pending /joint_states sample with the /imu and sole forces of the same stamp
+        (the simulator stamps a tick's sensors alike; callbacks may come in any order, and a
+        few ticks of difference turn the whole estimate while the robot turns). Waits for
+        them unless ``final`` or a later one already came (then the nearest in time)."""
+        stamp, q, header_stamp = self._odometry_pending
+        imu = _nearest(self._imu_recent, stamp)
+        forces = [_nearest(f, stamp) for f in self._force_recent]
+        later = all(d and d[-1][0] >= stamp - 1e-6
+                    for d in (self._imu_recent, *self._force_recent))
+        ready = imu is not None and None not in forces
+        if not (final or later):
+            return
+        self._odometry_pending = None
+        if not ready:
+            return    # no IMU or sole force at all yet
         try:
-            est = self.odometry.update(stamp, q[self._joint_order[1]], imu, self._sole_force)
+            est = self.odometry.update(stamp, q, imu, forces)
         except InvalidMeasurement as exc:
             self._warn(f"leg odometry: {exc}")
             return
-        self._last_soles_pub = stamp
-        self.pub_soles.publish(measured_soles_message(est, msg.header.stamp))
+        self.pub_soles.publish(measured_soles_message(est, header_stamp))
 
     def _sole_wrench_callback(self, k):
         def on_wrench(msg):
             fz = msg.wrench.force.z
             if math.isfinite(fz):
-                self._sole_force[k] = float(fz)
+                self._force_recent[k].append((to_sec(msg.header.stamp), float(fz)))
+                if self._odometry_pending is not None:
+                    self._run_odometry()
         on_wrench.__name__ = f"_on_{SIDES[k]}_sole_wrench"
         return on_wrench
 
@@ -354,6 +388,8 @@ class TrajectoryManagerNode(Node):
         if all(math.isfinite(v) for v in (o.x, o.y, o.z, o.w)):
             self._imu_orientation = (o.x, o.y, o.z, o.w)
             self._imu_recent.append((to_sec(msg.header.stamp), self._imu_orientation))
+            if self._odometry_pending is not None:
+                self._run_odometry()
         if self.manager.fallen is not None:
             return
         fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall)
