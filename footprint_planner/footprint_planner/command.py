@@ -18,6 +18,8 @@ Every rejection or clamp adds a warning string to the result.
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .errors import InvalidParameter
 
 
@@ -178,3 +180,52 @@ class CommandConditioner:
             out.append(current)
         self._before, self._committed, self._t2 = base, out[0], t2
         return out
+
+
+
+def command_reference(durations, commands, limits, start=(0.0, 0.0, 0.0), dt=0.01):
+    """Where the commanded torso motion goes: the command sequence sanitised as the planner
+    does (speed limits, dead band; ``sanitize_velocity``), rate-limited at
+    ``max_linear_accel`` / ``max_yaw_accel`` (``ramp``), and integrated in the torso frame.
+
+    The reference of "following the command" (issue 17): what a robot that did exactly what
+    it was told, within the documented limits, would do. It ignores the step timing (the
+    planner changes velocity once per step), so a real walk lags it by up to a step.
+
+    Args:
+        durations: (N,) [s] >= 0, how long each command holds, one after the other.
+        commands: (N, 3) vx, vy [m/s], yaw_rate [rad/s] in the torso frame. After the last,
+            the reference decelerates to rest.
+        limits: CommandLimits.
+        start: (x, y, yaw) [m, m, rad] in odom at time 0.
+        dt: integration step [s].
+    Returns:
+        (M, 4) t [s from the start], x, y, yaw in odom, until the reference is at rest.
+    Raises:
+        InvalidParameter: shapes that do not match, a negative duration or dt <= 0.
+    """
+    durations = np.asarray(durations, float).reshape(-1)
+    commands = np.asarray(commands, float).reshape(-1, 3)
+    if durations.shape != (commands.shape[0],) or np.any(~(durations >= 0.0)) or not dt > 0:
+        raise InvalidParameter("durations", durations.shape,
+                               "(N,) >= 0, one per command, and dt > 0")
+    ends = np.cumsum(durations)
+    targets = [sanitize_velocity(*c, limits)[0] for c in commands] + [ZERO]
+    x, y, yaw = (float(v) for v in start)
+    v, t, k = ZERO, 0.0, 0
+    out = [(t, x, y, yaw)]
+    steps = int(round(float(ends[-1] if ends.size else 0.0) / dt))
+    while True:
+        i = len(out) - 1                    # this interval: [i dt, (i + 1) dt)
+        while k < ends.size and i * dt >= ends[k] - 1e-9:
+            k += 1
+        if i >= steps and v == ZERO:
+            break
+        v = ramp(v, targets[k], dt, limits)
+        mid = yaw + 0.5 * v.yaw_rate * dt
+        x += (math.cos(mid) * v.vx - math.sin(mid) * v.vy) * dt
+        y += (math.sin(mid) * v.vx + math.cos(mid) * v.vy) * dt
+        yaw += v.yaw_rate * dt
+        t = (i + 1) * dt
+        out.append((t, x, y, yaw))
+    return np.array(out)

@@ -2,6 +2,8 @@
 
 import math
 
+import numpy as np
+
 import pytest
 
 from footprint_planner.command import (CommandConditioner, CommandLimits, Velocity, ZERO, ramp,
@@ -70,3 +72,44 @@ def test_fp_command_limits_reject_bad_values(kwargs):
 def test_fp_gait_timing_rejects_bad_values(kwargs):
     with pytest.raises(InvalidParameter):
         GaitTiming(**kwargs)
+
+
+# -- command_reference: the rate-limited command, integrated --------------------------------
+
+def test_command_reference_ramps_holds_and_stops():
+    from footprint_planner.command import command_reference
+
+    lim = CommandLimits()
+    ref = command_reference([10.0], [(0.2, 0.0, 0.0)], lim, dt=0.001)
+    # 2 s up at 0.1 m/s^2 (0.2 m), 8 s at 0.2 m/s (1.6 m), 2 s down (0.2 m): 2.0 m in 12 s.
+    assert ref[-1, 0] == pytest.approx(12.0, abs=2e-3)
+    assert ref[-1, 1] == pytest.approx(2.0, abs=1e-3)
+    assert abs(ref[-1, 2]) < 1e-12 and abs(ref[-1, 3]) < 1e-12
+
+
+def test_command_reference_clamps_turns_and_follows_the_heading():
+    from footprint_planner.command import command_reference
+
+    lim = CommandLimits()
+    # 0.5 m/s is clamped to max_forward_speed (0.25); the yaw rate 0.2 rad/s for 2 pi / 0.2 s
+    # after its 1 s ramp: a circle-ish path that ends facing about its start heading + 2 pi.
+    ref = command_reference([5.0, 2.0], [(0.5, 0.0, 0.0), (0.0, 0.0, 0.2)], lim, dt=0.001)
+    speeds = np.hypot(*np.diff(ref[:, 1:3], axis=0).T) / 0.001
+    assert speeds.max() == pytest.approx(0.25, abs=1e-6)
+    # The turn: ramps 1 s up while the speed ramps down; ends at rest.
+    yaw = ref[-1, 3]
+    assert yaw == pytest.approx(0.2 * 2.0, abs=0.01)
+    # A start pose turned by 90 deg turns the whole path.
+    turned = command_reference([5.0, 2.0], [(0.5, 0.0, 0.0), (0.0, 0.0, 0.2)], lim,
+                               start=(1.0, 2.0, math.pi / 2), dt=0.001)
+    assert turned[-1, 1] == pytest.approx(1.0 - ref[-1, 2], abs=1e-9)
+    assert turned[-1, 2] == pytest.approx(2.0 + ref[-1, 1], abs=1e-9)
+
+
+def test_command_reference_rejects_mismatched_shapes():
+    from footprint_planner.command import command_reference
+
+    with pytest.raises(InvalidParameter):
+        command_reference([1.0, 2.0], [(0.1, 0.0, 0.0)], CommandLimits())
+    with pytest.raises(InvalidParameter):
+        command_reference([-1.0], [(0.1, 0.0, 0.0)], CommandLimits())

@@ -223,6 +223,7 @@ class Monitor(Node):
         self.generation = []           # generation stats per accepted trajectory
         self.footprint_times = []      # sim time of every /walking/footprints
         self.command_changes = []      # sim time of every command change
+        self.cmd_log = []              # (sim time, vx, vy, wz, step cycle) of every change
         self.last_cmd = None
         self.executed = []
         self.root_paths = {}           # start time ns -> (end x, y, yaw) of the planned root
@@ -231,6 +232,7 @@ class Monitor(Node):
         self.landings = {}             # start time ns -> landing times of its footprints
         self.landing_poses = {}        # start time ns -> [(t, side, x, y, yaw)] of them
         self.accepted_starts = []      # start time ns of every accepted trajectory
+        self.measured = []             # (t, x, y, yaw) of base_link from /walking/measured_soles
         self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
         self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
         self.posture_pub = self.create_publisher(Vector3, "/walking/torso_posture", 10)
@@ -252,6 +254,7 @@ class Monitor(Node):
         self.create_subscription(JointState, "/joint_states", self._on_joint_states, 50)
         self.create_subscription(Path, "/walking/root_trajectory", self._on_root_path, 10)
         self.create_subscription(Path, "/walking/planned_footprints", self._on_planned, 10)
+        self.create_subscription(Path, "/walking/measured_soles", self._on_measured, 50)
         self.create_timer(0.05, self._on_timer)
 
     def _t(self, stamp):
@@ -265,6 +268,13 @@ class Monitor(Node):
         t = self._t(msg.header.stamp)
         self.odom.append((t, p.x, p.y, p.z, _yaw(q), _tilt(q)))
         self.rpy.append((t, *_roll_pitch(q), _yaw(q)))
+
+    def _on_measured(self, msg):
+        for ps in msg.poses:
+            if ps.header.frame_id == "base_link":
+                p = ps.pose.position
+                self.measured.append((self._t(msg.header.stamp), p.x, p.y,
+                                      _yaw(ps.pose.orientation)))
 
     def _on_joint_states(self, msg):
         if len(msg.position) == len(JOINT_NAMES) and list(msg.name) == list(JOINT_NAMES):
@@ -320,6 +330,13 @@ class Monitor(Node):
                 g["trajectory_id"] = values.get("trajectory_id", "")
                 g["connected_to"] = values.get("connected_to", "")
                 g["validation"] = values.get("validation", "")
+                g["measured_soles"] = values.get("measured_soles", "")
+                try:
+                    g["sole_correction"] = (float(values["sole_correction_x_m"]),
+                                            float(values["sole_correction_y_m"]),
+                                            float(values["sole_correction_yaw_rad"]))
+                except (KeyError, ValueError):
+                    pass
                 try:
                     g["steps"] = int(values.get("steps", "0"))
                 except ValueError:
@@ -417,6 +434,8 @@ class Monitor(Node):
             seg = Segment(seg.duration, 0.0, 0.0, 0.0, seg.step_cycle, "fallen", seg.torso,
                           seg.arms, seg.payload_kg)
             cmd = seg.command()
+        if not self.cmd_log or self.cmd_log[-1][1:] != (seg.vx, seg.vy, seg.wz, seg.step_cycle):
+            self.cmd_log.append((self.now, seg.vx, seg.vy, seg.wz, seg.step_cycle))
         if cmd != self.last_cmd:
             if self.last_cmd is None or cmd[:4] != self.last_cmd[:4]:
                 self.command_changes.append(self.now)
@@ -494,6 +513,8 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
         dyaw = (out["yaw_rad"] - out["planned_yaw_rad"] + math.pi) % (2 * math.pi) - math.pi
         out["yaw_error_deg"] = math.degrees(abs(dyaw))
     out["updates_accepted"] = mon.accepted
+    out.update(measured_soles_summary(mon, od))
+    out.update(command_following_summary(mon, od))
     out["updates_rejected"] = dict(mon.rejected)
     if mon.generation:
         g = mon.generation
@@ -562,6 +583,79 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
         out["executed_joint_step_max_rad"] = float(np.abs(np.diff(q, axis=0)).max())
     out.update(upper_body_summary(mon))
     return out
+
+
+def measured_soles_summary(mon, od):
+    """The leg odometry (/walking/measured_soles' base_link) against the ground truth (/odom),
+    and the corrections the generator took from it (trajectory_info's sole_correction_*)."""
+    out = {}
+    m = np.array(mon.measured) if mon.measured else np.zeros((0, 4))
+    if m.shape[0] > 2 and od.shape[0] > 2:
+        m = m[(m[:, 0] >= od[0, 0]) & (m[:, 0] <= od[-1, 0])]
+        ex = m[:, 1] - np.interp(m[:, 0], od[:, 0], od[:, 1])
+        ey = m[:, 2] - np.interp(m[:, 0], od[:, 0], od[:, 2])
+        eyaw = (m[:, 3] - np.interp(m[:, 0], od[:, 0], np.unwrap(od[:, 4])) + math.pi) % (
+            2 * math.pi) - math.pi
+        err = np.hypot(ex, ey)
+        out["odometry_vs_odom"] = {
+            "samples": int(m.shape[0]), "position_error_max_m": float(err.max()),
+            "position_error_end_m": float(err[-1]),
+            "position_error_end_ratio": float(err[-1] / max(1e-9, np.linalg.norm(
+                od[-1, 1:3] - od[0, 1:3]))),
+            "yaw_error_max_deg": float(np.degrees(np.abs(eyaw).max())),
+            "yaw_error_end_deg": float(np.degrees(eyaw[-1]))}
+    used = [g for g in mon.generation if g.get("measured_soles") == "used"]
+    corr = np.array([g["sole_correction"] for g in used]) if used else np.zeros((0, 3))
+    out["plans_from_measured_soles"] = {
+        "used": len(used),
+        "not_used": {k: sum(1 for g in mon.generation if g.get("measured_soles") == k)
+                     for k in ("none", "stale", "too_far", "off", "")
+                     if any(g.get("measured_soles") == k for g in mon.generation)}}
+    if corr.shape[0]:
+        d = np.hypot(corr[:, 0], corr[:, 1])
+        out["plans_from_measured_soles"].update({
+            "correction_median_m": float(np.median(d)), "correction_max_m": float(d.max()),
+            "correction_yaw_max_deg": float(np.degrees(np.abs(corr[:, 2]).max()))})
+    return out
+
+
+def command_following_summary(mon, od):
+    """Following the command (issue 17): the measured path's end (/odom) against the /cmd_vel
+    sequence integrated after the planner's rate limits (footprint_planner's
+    ``command_reference`` with its default CommandLimits: max_linear_accel 0.1 m/s^2,
+    max_yaw_accel 0.2 rad/s^2), from the robot's pose when the script started.
+
+    ``turn_capped``: the same with each yaw rate also capped at what the planner's
+    ``max_turn_per_step`` lets a step of that cycle turn (a turn is taken by every other
+    step: max_turn_per_step / (2 cycle)), which the rate limits alone do not model."""
+    from footprint_planner.command import CommandLimits, command_reference
+    from footprint_planner.limits import StepLimits
+
+    if len(mon.cmd_log) < 1 or od.shape[0] < 2:
+        return {}
+    times = np.array([c[0] for c in mon.cmd_log] + [mon.now])
+    k0 = int(np.searchsorted(od[:, 0], times[0]))
+    start = od[min(k0, od.shape[0] - 1)]
+    yaw_meas = np.unwrap(od[k0:, 4])[-1]
+    turn = StepLimits().max_turn_per_step
+
+    def figure(commands):
+        ref = command_reference(np.diff(times), commands, CommandLimits(),
+                                start=(start[1], start[2], start[4]))
+        end = ref[-1]
+        disp = np.hypot(end[1] - start[1], end[2] - start[2])
+        err = float(np.hypot(od[-1, 1] - end[1], od[-1, 2] - end[2]))
+        return {"reference_displacement_m": float(disp),
+                "reference_yaw_rad": float(end[3] - start[4]),
+                "end_error_m": err, "end_error_ratio": err / disp if disp > 1e-6 else None,
+                "yaw_error_deg": float(np.degrees(abs(math.remainder(yaw_meas - end[3],
+                                                                     2 * math.pi))))}
+
+    out = figure([c[1:4] for c in mon.cmd_log])
+    out["turn_capped"] = figure([
+        (c[1], c[2], float(np.clip(c[3], -turn / (2 * c[4]), turn / (2 * c[4]))))
+        for c in mon.cmd_log])
+    return {"command_following": out}
 
 
 def upper_body_summary(mon):
