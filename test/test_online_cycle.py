@@ -40,6 +40,19 @@ def test_follows_the_plan_and_the_command(summary):
     assert summary["command_to_footprint_latency_s_max"] <= 1.0 + 0.25
 
 
+def test_plans_start_from_the_measured_soles(summary):
+    # Every accepted plan started from the leg odometry's soles (issue 17), and that estimate,
+    # made from joints, IMU and sole forces only, ends within 2 % of the distance of /odom.
+    used = summary["plans_from_measured_soles"]
+    assert used["used"] >= summary["updates_accepted"], used
+    odo = summary["odometry_vs_odom"]
+    assert odo["position_error_end_ratio"] <= 0.02, odo
+    assert abs(odo["yaw_error_end_deg"]) <= 0.5, odo
+    # The plans stay on the real robot (0.005 m on this machine; 0.066 m over make demo's
+    # 56 s walk before the plans started from the measured soles, 0.023 m after).
+    assert summary["plan_drift_max_m"] <= 0.02
+
+
 def test_measured_zmp_inside_the_support_foot(summary):
     assert summary["single_support_samples"] > 100
     assert summary["zmp_inside_support_share"] >= 0.95
