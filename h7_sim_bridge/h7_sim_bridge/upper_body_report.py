@@ -49,23 +49,33 @@ def segment_windows(segment_starts, scenario, end_time):
     return out
 
 
-def feet_mean_yaw(times, landings, initial_yaw):
+def feet_mean_yaw(times, landings, initial_yaw, correction=None):
     """Mean yaw of the two feet [rad] at ``times`` (N,): each foot holds the yaw of its last
-    landing (``landings`` = [(t, side, x, y, yaw)]), ``initial_yaw`` before its first one."""
+    landing (``landings`` = [(t, side, x, y, yaw)]), ``initial_yaw`` before its first one.
+
+    ``correction``: callable(times) -> the plans' accumulated yaw correction [rad] at those
+    times (plans made from the measured soles each turn the plans' world a little); the
+    landings then carry a 6th element, the correction of the plan that made them, and each
+    is turned into the frame of the plan executing at ``times``."""
     times = np.asarray(times, float)
+    now = np.zeros_like(times) if correction is None else np.asarray(correction(times), float)
     yaw = {}
     for side in ("l", "r"):
         lt = np.array([lp[0] for lp in landings if lp[1] == side])
-        ly = np.array([lp[4] for lp in landings if lp[1] == side])
+        ly = np.array([lp[4] - (lp[5] if correction is not None else 0.0)
+                       for lp in landings if lp[1] == side])
         order = np.argsort(lt)
         lt, ly = lt[order], ly[order]
         k = np.searchsorted(lt, times, side="right") - 1
-        yaw[side] = np.where(k >= 0, ly[np.clip(k, 0, None)] if ly.size else 0.0, initial_yaw)
+        yaw[side] = now + np.where(k >= 0, ly[np.clip(k, 0, None)] if ly.size else 0.0,
+                                   initial_yaw)
     return yaw["l"] + 0.5 * wrap(yaw["r"] - yaw["l"])
 
 
-def torso_tracking(windows, scenario, measured, planned, landings):
+def torso_tracking(windows, scenario, measured, planned, landings, correction=None):
     """Commanded vs planned vs measured torso posture per segment.
+
+    ``correction``: see feet_mean_yaw (the feet in the frame of the plan executing then).
 
     measured: (M, 4) t, roll, pitch, yaw of the simulated root (/odom); planned: (K, 4) of the
     executed plan. The yaw offset is the root's yaw minus the mean yaw of the feet (planned
@@ -76,12 +86,13 @@ def torso_tracking(windows, scenario, measured, planned, landings):
     if measured.shape[0] < 2 or planned.shape[0] < 2:
         return {"segments": []}
     yaw0 = float(measured[0, 3])
-    p_off = wrap(planned[:, 3] - feet_mean_yaw(planned[:, 0], landings, yaw0))
+    feet = feet_mean_yaw(planned[:, 0], landings, yaw0, correction)
+    p_off = wrap(planned[:, 3] - feet)
     m_yaw = np.unwrap(measured[:, 3])
     m_at = np.column_stack([np.interp(planned[:, 0], measured[:, 0], measured[:, 1]),
                             np.interp(planned[:, 0], measured[:, 0], measured[:, 2]),
                             np.interp(planned[:, 0], measured[:, 0], m_yaw)])
-    m_at[:, 2] = wrap(m_at[:, 2] - feet_mean_yaw(planned[:, 0], landings, yaw0))
+    m_at[:, 2] = wrap(m_at[:, 2] - feet)
     p_at = np.column_stack([planned[:, 1], planned[:, 2], p_off])
     segments = []
     for index, t0, t1 in windows:

@@ -384,6 +384,32 @@ class Monitor(Node):
             out += [lp for lp in self.landing_poses[k] if lp[0] <= until + 1e-6]
         return out
 
+    def executed_landings_in_plan_frames(self):
+        """executed_landings with their yaw [rad] as a function of time: each plan made from
+        the measured soles turns the world of the plans by its ``sole_correction_yaw_rad``,
+        so a landing planned by an earlier trajectory is turned by the corrections since, to
+        compare it with the plan executing at that time. Returns (landings, correction)
+        where correction(t) [rad] is the sum of the accepted plans' yaw corrections up to t
+        (landings get a 6th element: the correction of the plan that made them)."""
+        corr = sorted((g["start_time"], g["sole_correction"][2]) for g in self.generation
+                      if "sole_correction" in g and g.get("measured_soles") == "used"
+                      and any(abs(s * 1e-9 - g["start_time"]) < 2e-6
+                              for s in self.accepted_starts))
+        starts = np.array([c[0] for c in corr])
+        cum = np.cumsum([c[1] for c in corr]) if corr else np.zeros(0)
+
+        def correction(t):
+            k = np.searchsorted(starts, np.asarray(t, float) + 1e-6, side="right") - 1
+            return np.where(k >= 0, cum[np.clip(k, 0, None)] if cum.size else 0.0, 0.0)
+
+        keys = self._accepted_keys(self.landing_poses)
+        out = []
+        for i, k in enumerate(keys):
+            until = keys[i + 1] * 1e-9 if i + 1 < len(keys) else math.inf
+            c = float(correction(k * 1e-9))
+            out += [(*lp, c) for lp in self.landing_poses[k] if lp[0] <= until + 1e-6]
+        return out, correction
+
     def planned_steps(self, start=-math.inf, end=math.inf):
         """Steps the accepted trajectories took (landing times in [start, end] [s])."""
         return sum(1 for lp in self.executed_landings() if start <= lp[0] <= end)
@@ -664,10 +690,11 @@ def upper_body_summary(mon):
     windows = ubr.segment_windows(mon.segment_starts, mon.scenario, end)
     if not windows:
         return {}
-    landings = mon.executed_landings()
+    landings_framed, correction = mon.executed_landings_in_plan_frames()
     measured = np.array(mon.rpy) if mon.rpy else np.zeros((0, 4))
     out = {"torso_tracking": ubr.torso_tracking(windows, mon.scenario, measured,
-                                                mon.planned_root_rpy(), landings)}
+                                                mon.planned_root_rpy(), landings_framed,
+                                                correction)}
     ex_t = np.array([e[0] for e in mon.executed])
     ex_q = np.array([e[1] for e in mon.executed]) if mon.executed else np.zeros((0, 36))
     js_t = np.array([e[0] for e in mon.joint_states])
