@@ -3,8 +3,10 @@
 # Every value below is the default declared in code (h7_viewer/live.py, LiveConfig); SI units.
 foxglove_server:
   ros__parameters:
-    # Message times are simulated time (/clock): header.stamp where the message has one.
-    use_sim_time: true
+    # Message times are simulated time from the messages: header.stamp where the message has
+    # one, else the latest stamp received. The server needs no /clock (its 1 kHz callbacks
+    # cost the simulation about 8 % of its speed on two cores), so the node clock is wall time.
+    use_sim_time: false
     # Address the WebSocket server binds to; 0.0.0.0 serves other machines too.
     host: 127.0.0.1
     # TCP port (foxglove_bridge's): connect the Foxglove app to ws://<host>:8765.

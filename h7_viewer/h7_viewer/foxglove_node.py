@@ -10,7 +10,8 @@ app connected to ``ws://<host>:8765`` sees
 - ``/tf``, ``/tf_static``, ``/robot_description`` and ``/walking/markers``, derived by
   ``trajectory_manager.scene`` exactly as the recorder writes them into the bag.
 
-Message times are simulated time (``header.stamp`` where there is one). Work is only done for
+Message times are simulated time: ``header.stamp`` where there is one, else the latest stamp
+received (live.MessageClock; the node subscribes to no /clock). Work is only done for
 channels a client subscribes to: with nobody connected the node only deserializes the scene's
 inputs. Latched topics are sent again to every new subscriber.
 
@@ -24,17 +25,16 @@ import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
-from trajectory_manager.recorder import RecorderConfig, encoder_for, log_time_ns, select_topics
+from trajectory_manager.recorder import RecorderConfig, encoder_for, select_topics
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.recorder_node import message_class
 
-from .live import LatchedCache, LiveConfig, RateLimit, channel_schema
+from .live import LatchedCache, LiveConfig, MessageClock, RateLimit, channel_schema
 
 NODE_NAME = "foxglove_server"
 LOG_THROTTLE_S = 5.0
@@ -56,8 +56,6 @@ class FoxgloveServerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        if "use_sim_time" not in self._parameter_overrides:
-            self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         d, sp = _DEFAULTS, _DEFAULTS.scene_params
         self.declare_parameter("host", d.host)
         self.declare_parameter("port", d.port)
@@ -93,6 +91,7 @@ class FoxgloveServerNode(Node):
         self._skipped = set()
         self._encoders = {}
         self._throttle = RateLimit(self.config.max_rate)
+        self._message_clock = MessageClock()
         self.scene = None
         if self.config.scene:
             self.scene = scene_mod.h7_scene(self.config.scene_params)
@@ -154,9 +153,8 @@ class FoxgloveServerNode(Node):
 
     def _on_message(self, topic, data):
         channel = self._channels[topic]
+        stamp = self._message_clock.log_time(self._types[topic], data)
         if channel.has_sinks():
-            receive = self.get_clock().now().nanoseconds
-            stamp = log_time_ns(self._types[topic], data, receive)
             if self._throttle.take(topic, stamp):
                 channel.log(bytes(data), log_time=stamp)
         if self.scene is None or topic not in self._classes:

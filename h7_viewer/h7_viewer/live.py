@@ -88,6 +88,26 @@ class RateLimit:
         return True
 
 
+class MessageClock:
+    """Log times [ns] taken from the messages themselves: a message's ``header.stamp`` when its
+    type starts with a Header and the stamp is set, else the latest such stamp received (0
+    before any). Every forwarded message is then on the simulated timeline without a /clock
+    subscription (1 kHz in lockstep: its callbacks cost the simulation about 8 % of its speed
+    on a 2-core machine, bench/live_overhead.py)."""
+
+    def __init__(self):
+        self.latest_ns = 0
+
+    def log_time(self, type_name, data):
+        """The log time [ns] of one message's CDR bytes ``data`` of ``type_name``."""
+        if mcap_schema.starts_with_header(type_name):
+            stamp = mcap_schema.header_stamp_ns(data)
+            if stamp:
+                self.latest_ns = stamp
+                return stamp
+        return self.latest_ns
+
+
 def channel_schema(type_name):
     """(schema name ``pkg/msg/Name``, ros2msg definition bytes) of a message type."""
     full = mcap_schema.full_type_name(type_name)

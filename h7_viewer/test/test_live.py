@@ -7,7 +7,7 @@ import sys
 import pytest
 import yaml
 
-from h7_viewer.live import VIEW_TOPICS, LatchedCache, LiveConfig, channel_schema
+from h7_viewer.live import VIEW_TOPICS, LatchedCache, LiveConfig, MessageClock, channel_schema
 from trajectory_manager.recorder_errors import RecorderError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -24,7 +24,7 @@ def test_config_file_documents_the_defaults():
     sp = d.scene_params
     assert (p["tf_period"], p["marker_period"], p["contact_force"]) == (
         sp.tf_period, sp.marker_period, sp.contact_force)
-    assert p["use_sim_time"] is True
+    assert p["use_sim_time"] is False     # times come from the messages (MessageClock)
     assert "/clock" not in VIEW_TOPICS and "/joint_states" in VIEW_TOPICS
 
 
@@ -97,3 +97,20 @@ def test_foxglove_layout_uses_only_topics_the_project_has():
     assert three_d["followTf"] == "base_link"
     assert three_d["topics"]["/robot_description"]["visible"]
     assert three_d["topics"]["/walking/markers"]["visible"]
+
+
+def test_message_clock_stamps_unstamped_messages_with_the_latest_stamp():
+    from trajectory_manager.recorder import encoder_for
+
+    def point(sec, nanosec):
+        return encoder_for("geometry_msgs/msg/PointStamped")(
+            {"header": {"stamp": {"sec": sec, "nanosec": nanosec}, "frame_id": "odom"}})
+    phase = encoder_for("std_msgs/msg/String")({"data": "walking"})
+    clock = MessageClock()
+    assert clock.log_time("std_msgs/msg/String", phase) == 0          # nothing seen yet
+    assert clock.log_time("geometry_msgs/msg/PointStamped", point(12, 5_000_000)) == 12_005_000_000
+    assert clock.log_time("std_msgs/msg/String", phase) == 12_005_000_000
+    # An unset stamp does not move the clock; a restarted simulation (earlier stamp) does.
+    assert clock.log_time("geometry_msgs/msg/PointStamped", point(0, 0)) == 12_005_000_000
+    assert clock.log_time("geometry_msgs/msg/PointStamped", point(1, 0)) == 1_000_000_000
+    assert clock.log_time("std_msgs/msg/String", phase) == 1_000_000_000
