@@ -19,9 +19,10 @@ import soak  # noqa: E402
 
 QUIET = (lambda *a: None)
 #: The push [N s] over 0.1 s on base_link towards the swing foot's side, 0.35 s into a
-#: single support: bench/push.py finds the open-loop robot falling from about 10 N s there and
-#: the balanced one surviving more than 14 N s.
-IMPULSE = 12.0
+#: single support: bench/push.py's table (docs/push_table.json, phases 0.25-0.375 sideways)
+#: has the open-loop robot surviving 8-9 N s there and the balanced one 13-14 N s; over DDS
+#: the balanced robot fell once at 12 N s in four clean runs, so the push sits in between.
+IMPULSE = 11.0
 PUSH_DURATION = 0.1
 INTO_SINGLE_SUPPORT = 0.35
 #: Walk this long [s of script time] before looking for the single support to push in.
