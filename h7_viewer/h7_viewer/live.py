@@ -10,6 +10,7 @@ sent still gets them, as a transient-local subscriber would.
 import dataclasses
 
 from trajectory_manager import mcap_schema
+from trajectory_manager.recorder import log_time_ns
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.scene import SceneParams
 
@@ -100,11 +101,9 @@ class MessageClock:
 
     def log_time(self, type_name, data):
         """The log time [ns] of one message's CDR bytes ``data`` of ``type_name``."""
-        if mcap_schema.starts_with_header(type_name):
-            stamp = mcap_schema.header_stamp_ns(data)
-            if stamp:
-                self.latest_ns = stamp
-                return stamp
+        stamp = log_time_ns(type_name, data, 0)     # 0: no header, or its stamp unset
+        if stamp:
+            self.latest_ns = stamp
         return self.latest_ns
 
 
