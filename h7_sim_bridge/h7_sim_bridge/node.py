@@ -171,7 +171,6 @@ class SimBridgeNode(Node):
             f"H7 simulation ready: mode {self._mode}, dt {self._dt} s, clock every "
             f"{self._clock_every} ticks, state every {self._state_every} ticks, standing height "
             f"{self._backend.standing_height:.4f} m")
-        self._publish_state(obs)
 
     # ------------------------------------------------------------------ parameters
     @staticmethod
