@@ -14,7 +14,9 @@ generator had to make milder, by what it gave up), updates_rejected (by reason),
 updates_accepted_share, generation_delivery_delay_s and generation_request_to_answer_s
 (p50, p99, max wall seconds: request to the answer's arrival at the manager, without and with
 the generator's own compute time), trajectories_executed_invalid (accepted trajectories whose
-generator info did not say validation ok), zmp_outside_support_share, node_crashes,
+generator info, as the monitor saw it, did not say validation ok),
+trajectories_executed_info_unseen (accepted ones whose info the monitor missed; the manager
+itself refuses an OK answer without validation ok), zmp_outside_support_share, node_crashes,
 real_time_factor.
 
 The module is also the fault-test harness (test/test_rel_faults.py): ``System`` runs a
@@ -268,7 +270,12 @@ class System:
                 f"links other than the soles on the ground at {ground[0][0]:.2f} s: "
                 f"{ground[0][1]}")
         fell = bool(s.get("fell", True) or ground)
-        invalid = [tid for tid in mon.accepted_ids if mon.info_validation.get(tid) != "ok"]
+        # An info the monitor missed (its subscription matched after the generator's first
+        # answer) is not evidence of an invalid trajectory: the manager refuses an OK answer
+        # without validation "ok" itself. Those ids are counted apart.
+        invalid = [tid for tid in mon.accepted_ids
+                   if tid in mon.info_validation and mon.info_validation[tid] != "ok"]
+        unseen = [tid for tid in mon.accepted_ids if tid not in mon.info_validation]
         degraded = {}
         for tid in mon.accepted_ids:
             if tid in mon.info_degraded:
@@ -293,6 +300,8 @@ class System:
                                                      if math.isfinite(d[3])]),
             "trajectories_executed_invalid": len(invalid),
             "invalid_ids": invalid,
+            "trajectories_executed_info_unseen": len(unseen),
+            "info_unseen_ids": unseen,
             "zmp_outside_support_share": None if inside is None else 1.0 - inside,
             "node_crashes": len(self.crashes),
             "safe_stops_after_fall": len(mon.safe_stops),

@@ -7,7 +7,8 @@ import pytest
 from trajectory_manager import MalformedTrajectory, parse_info
 
 OK_VALUES = {"trajectory_id": "g7", "connected_to": "g6", "start_time": "12.250",
-             "next_connection_time": "13.0", "end_time": "15.4", "iterations": "4"}
+             "next_connection_time": "13.0", "end_time": "15.4", "iterations": "4",
+             "validation": "ok"}
 
 
 def test_ok_info_parses_times_and_ids():
@@ -29,6 +30,8 @@ def test_warn_needs_only_a_start_time():
     (0, {k: v for k, v in OK_VALUES.items() if k != "end_time"}, "info_missing"),
     (0, dict(OK_VALUES, start_time="tomorrow"), "info_value"),
     (0, dict(OK_VALUES, next_connection_time="nan"), "info_value"),
+    (0, {k: v for k, v in OK_VALUES.items() if k != "validation"}, "info_not_validated"),
+    (0, dict(OK_VALUES, validation="self_collision"), "info_not_validated"),
     (7, OK_VALUES, "info_level"),
     (b"", OK_VALUES, "info_level"),
 ])

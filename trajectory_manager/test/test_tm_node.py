@@ -123,7 +123,7 @@ class Harness:
              names=JOINT_NAMES, extra=None):
         values = {"trajectory_id": trajectory_id, "connected_to": connected_to,
                   "start_time": f"{t2:.9f}", "next_connection_time": f"{nct:.9f}",
-                  "end_time": f"{end:.9f}", "iterations": "3"}
+                  "end_time": f"{end:.9f}", "iterations": "3", "validation": "ok"}
         values.update(extra or {})
         self.pub_info.publish(DiagnosticStatus(
             level=bytes([level]), name="pattern_generator", message="test",

@@ -8,6 +8,8 @@ from .errors import MalformedTrajectory
 #: DiagnosticStatus levels by name (OK = a trajectory follows, WARN = nothing to do,
 #: ERROR = refused).
 LEVELS = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}
+#: The ``validation`` value of a trajectory that passed the generator's validation.
+VALIDATED = "ok"
 
 
 @dataclass(frozen=True)
@@ -53,7 +55,7 @@ def parse_info(level, values, start_time=None):
     """Parse a DiagnosticStatus: ``level`` (int 0-3 or bytes) and ``values`` (dict str->str).
 
     start_time: fallback [s] when the values carry no ``start_time``. An OK info must carry
-    trajectory_id, start_time, next_connection_time and end_time. Raises MalformedTrajectory.
+    trajectory_id, start_time, next_connection_time, end_time and ``validation`` = "ok". Raises MalformedTrajectory.
     """
     if isinstance(level, (bytes, bytearray)):
         level = level[0] if len(level) else -1
@@ -69,6 +71,11 @@ def parse_info(level, values, start_time=None):
     tid = values.get("trajectory_id", "")
     if ok and not tid:
         raise MalformedTrajectory("info_missing", "trajectory_id")
+    # The paper's rule, enforced where the trajectory is executed: only a validated
+    # trajectory runs, whatever the generator's level says.
+    if ok and values.get("validation") != VALIDATED:
+        raise MalformedTrajectory("info_not_validated", values.get("validation"),
+                                  f"an OK answer needs validation={VALIDATED!r}")
     return TrajectoryInfo(
         level=name, start_time=t2, trajectory_id=tid,
         connected_to=values.get("connected_to", ""),
