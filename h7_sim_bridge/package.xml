@@ -20,6 +20,12 @@
   <exec_depend>footprint_planner</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
 
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>pattern_generator</exec_depend>
+  <exec_depend>python3-pybullet-pip</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>trajectory_manager</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -18,6 +18,9 @@
   <exec_depend>python3-websockets</exec_depend>
   <!-- PyPI only (requirements/requirements.txt): foxglove-sdk, meshcat, mcap-ros2-support -->
 
+  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
+  <exec_depend>python3-mcap-ros2-pip</exec_depend>
+  <exec_depend>python3-meshcat-pip</exec_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-pil</test_depend>
 

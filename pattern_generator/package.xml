@@ -18,6 +18,10 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
 
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>python3-fcl-pip</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>
