@@ -14,8 +14,10 @@ displacement (vx T, dy, dyaw), translation along the mid-step heading; the landi
 neutral width beside the moved torso. ``dy`` = 2 vy T and ``dyaw`` = 2 yaw_rate T (limited to
 ``max_turn_per_step``) go to the foot on that side only: a step to the left or a left turn is
 taken by the left foot; if the right foot is next, its step has dy = dyaw = 0 (it lands beside
-and parallel to the support foot) and the motion happens on the next step. Over two steps the
-torso moves (2 vx T, 2 vy T, 2 yaw_rate T): the commanded velocity.
+and parallel to the support foot) and the motion happens on the next step. A turn faster than
+``max_turn_per_step`` per two steps gives the excess, up to ``max_yaw_inward``, to the other
+foot as a toe-in. Over two steps the torso moves (2 vx T, 2 vy T, 2 yaw_rate T): the commanded
+velocity, within those limits.
 
 Each landing is then limited (``limits.clamp_landing``); the first landing of a plan that
 continues a previous one is also kept within ``first_landing_max_shift`` [m] and
@@ -83,9 +85,14 @@ class FootprintPlanner:
         s = side_sign(side)
         dx = velocity.vx * cycle
         dy = 2.0 * velocity.vy * cycle if velocity.vy * s > 0.0 else 0.0
-        dyaw = 2.0 * velocity.yaw_rate * cycle if velocity.yaw_rate * s > 0.0 else 0.0
+        two_steps = 2.0 * velocity.yaw_rate * cycle
         turn = self.step_limits.max_turn_per_step
-        dyaw = min(max(dyaw, -turn), turn)
+        if velocity.yaw_rate * s > 0.0:   # the opening foot: toe out
+            dyaw = min(max(two_steps, -turn), turn)
+        else:
+            # The other foot closes what the opening step could not take, as a toe-in.
+            excess = min(max(abs(two_steps) - turn, 0.0), self.step_limits.max_yaw_inward)
+            dyaw = math.copysign(excess, velocity.yaw_rate)
         half = s * self.geometry.neutral_width / 2.0
         torso = compose(np.array([0.0, half, 0.0]),
                         np.array([*_rotated(dx, dy, dyaw / 2.0), dyaw]))

@@ -108,6 +108,21 @@ def test_fp_turn_is_opened_by_the_inner_foot(yaw_rate, first, swing):
     assert yaws[2] == pytest.approx(0.0, abs=1e-12)              # stop: parallel
 
 
+@pytest.mark.parametrize("yaw_rate,first", [(0.25, "l"), (-0.25, "r")])
+@pytest.mark.parametrize("swing", ["l", "r"])
+def test_fp_turn_beyond_one_step_closes_with_a_toe_in(yaw_rate, first, swing):
+    """0.25 rad/s at 1 s steps: 0.5 rad per two steps, 0.4 (max_turn_per_step) toe out on the
+    opening foot and 0.1 (max_yaw_inward) toe in on the other."""
+    planner = FootprintPlanner(command_limits=CommandLimits(max_yaw_accel=100.0))
+    stance = standing_stance(swing)
+    fps = planner.plan(stance, Command(0.0, 0.0, yaw_rate, 1.0), standing=True).footprints
+    yaws = [rel(fps, k, stance)[2] for k in range(2)]
+    opening = 0 if swing == first else 1
+    sign = math.copysign(1.0, yaw_rate)
+    assert yaws[opening] == pytest.approx(sign * 0.4, abs=1e-12)
+    assert yaws[1 - opening] == pytest.approx(sign * 0.1, abs=1e-12)
+
+
 @pytest.mark.parametrize("vy,first", [(0.05, "l"), (-0.05, "r")])
 @pytest.mark.parametrize("swing", ["l", "r"])
 def test_fp_side_step_is_taken_by_the_foot_on_that_side(vy, first, swing):
