@@ -669,9 +669,10 @@ def command_following_summary(mon, od):
     ``command_reference`` with its default CommandLimits: max_linear_accel 0.1 m/s^2,
     max_yaw_accel 0.2 rad/s^2), from the robot's pose when the script started.
 
-    ``turn_capped``: the same with each yaw rate also capped at what the planner's
-    ``max_turn_per_step`` lets a step of that cycle turn (a turn is taken by every other
-    step: max_turn_per_step / (2 cycle)), which the rate limits alone do not model."""
+    ``turn_capped``: the same with each yaw rate also capped at what the planner's step limits
+    let two steps of that cycle turn (the opening foot's ``max_turn_per_step`` toe-out and the
+    other's ``max_yaw_inward`` toe-in: their sum / (2 cycle)), which the rate limits alone do
+    not model."""
     from footprint_planner.command import CommandLimits, command_reference
     from footprint_planner.limits import StepLimits
 
@@ -681,7 +682,8 @@ def command_following_summary(mon, od):
     k0 = int(np.searchsorted(od[:, 0], times[0]))
     start = od[min(k0, od.shape[0] - 1)]
     yaw_meas = np.unwrap(od[k0:, 4])[-1]
-    turn = StepLimits().max_turn_per_step
+    limits = StepLimits()
+    turn = limits.max_turn_per_step + limits.max_yaw_inward
 
     def figure(commands):
         ref = command_reference(np.diff(times), commands, CommandLimits(),
