@@ -47,6 +47,9 @@ NODE_NAME = "pattern_generator"
 SOLE_SIDES = {"l_sole": "l", "r_sole": "r"}
 SIDE_SOLES = {v: k for k, v in SOLE_SIDES.items()}
 QUEUE = 10
+#: Period [s] of the desired ZMP and torso path samples published with each trajectory (the
+#: manager resamples them at its own rates).
+PATH_SAMPLE_PERIOD = 0.02
 
 
 @dataclass
@@ -746,8 +749,9 @@ class PatternGeneratorNode(Node):
         self.pub_fp.publish(fp)
 
     @staticmethod
-    def _path(traj, xyz, stamp, rpy=None, every=4):
-        """nav_msgs/Path of positions (N, 2 or 3), every ``every``-th sample (20 ms)."""
+    def _path(traj, xyz, stamp, rpy=None):
+        """nav_msgs/Path of positions (N, 2 or 3), one sample every PATH_SAMPLE_PERIOD."""
+        every = max(1, int(round(PATH_SAMPLE_PERIOD / traj.dt)))
         out = Path()
         out.header.stamp = stamp
         out.header.frame_id = "odom"
