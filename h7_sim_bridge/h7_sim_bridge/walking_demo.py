@@ -155,6 +155,36 @@ BOTTLE_SCENARIO = (
     Segment(4.0, label="stop", arms="carrying", payload_kg=1.0),
 )
 
+#: Standing before and after a scenario given on the command line (``--commands``) [s].
+COMMANDS_STAND = 2.0
+COMMANDS_STOP = 6.0
+
+
+def scenario_from_commands(text):
+    """A scenario from ``DURATION:VX,VY,WZ[,CYCLE];...`` (s, m/s, rad/s, s), between
+    COMMANDS_STAND of standing and COMMANDS_STOP of stopping. Raises ValueError with the bad
+    item on malformed, non-finite or non-positive durations and cycles."""
+    segments = [Segment(COMMANDS_STAND, label="stand")]
+    for k, item in enumerate(x for x in text.split(";") if x.strip()):
+        try:
+            head, _, rest = item.partition(":")
+            duration = float(head)
+            values = [float(v) for v in rest.split(",")]
+            if len(values) not in (3, 4):
+                raise ValueError("needs VX,VY,WZ[,CYCLE]")
+            cycle = values[3] if len(values) == 4 else 1.0
+            if not all(math.isfinite(v) for v in [duration, *values]) or duration <= 0.0 \
+                    or cycle <= 0.0:
+                raise ValueError("durations and cycles must be finite and > 0")
+        except ValueError as exc:
+            raise ValueError(f"--commands item {k + 1} {item.strip()!r}: {exc}") from None
+        segments.append(Segment(duration, *values[:3], step_cycle=cycle,
+                                label=f"command {k + 1}"))
+    if len(segments) == 1:
+        raise ValueError("--commands has no DURATION:VX,VY,WZ[,CYCLE] item")
+    return tuple(segments) + (Segment(COMMANDS_STOP, label="stop"),)
+
+
 VARIANTS = {
     "walk": (FULL_SCENARIO, {}),
     "upper_body": (UPPER_BODY_SCENARIO, {}),
@@ -858,6 +888,9 @@ def main(argv=None):
     parser.add_argument("--gui", action="store_true", help="open the PyBullet window")
     parser.add_argument("--no-record", action="store_true", help="do not record a bag")
     parser.add_argument("--short", action="store_true", help="the short test scenario")
+    parser.add_argument("--commands", default="",
+                        help="walk this command sequence instead of the script: "
+                             "'DURATION:VX,VY,WZ[,CYCLE];...' (s, m/s, rad/s, s)")
     parser.add_argument("--variant", choices=sorted(VARIANTS), default="walk",
                         help="which script (see the module docstring)")
     parser.add_argument("--video", action="store_true",
@@ -875,7 +908,12 @@ def main(argv=None):
                         help="show the run in a browser (meshcat; the address is printed)")
     args = parser.parse_args(argv)
     scenario, modules = VARIANTS[args.variant]
-    if args.short:
+    if args.commands:
+        try:
+            scenario = scenario_from_commands(args.commands)
+        except ValueError as exc:
+            parser.error(str(exc))
+    elif args.short:
         scenario = {"walk": SHORT_SCENARIO, "upper_body": UPPER_BODY_SHORT_SCENARIO}.get(
             args.variant, scenario)
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
