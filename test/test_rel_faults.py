@@ -26,8 +26,8 @@ import soak  # noqa: E402
 QUIET = (lambda *a: None)
 #: How long the simulator is stopped [s wall]: longer than the manager's worst detection time
 #: (generation_wait_timeout 2 s, if it happens to hold the references for an open request,
-#: plus feedback_timeout_wall 2.5 s).
-STALL_S = 5.0
+#: plus feedback_timeout_wall 4 s).
+STALL_S = 7.0
 
 
 def forward(walk_s, stop_s=3.0, vx=0.15):

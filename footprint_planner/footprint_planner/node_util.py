@@ -7,6 +7,7 @@ import time
 
 import rclpy
 from builtin_interfaces.msg import Time
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 
 from .config import config_path
@@ -68,6 +69,11 @@ def spin_node(node_factory, args, config_name):
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # A timer that publishes while Ctrl-C / SIGTERM invalidates the context: that is the
+        # shutdown, not an error. With the context still valid it is a real one.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

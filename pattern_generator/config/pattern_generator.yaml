@@ -43,9 +43,9 @@ pattern_generator:
     # (the next swing foot) is where it is measured; the footprints are then planned from it.
     plan_from_measured_soles: true
     # [s, sim time] an estimate further than this from the request's time is not used (the
-    # planned soles then): the anchor sole has been on the floor for 0.45 s or more at the
-    # request, so a 0.3 s old sample still measures it.
-    measured_soles_max_age: 0.3
+    # planned soles then): the anchor sole has been on the floor for about 0.5 s or more at
+    # the request (0.7 s cycle), so a 0.4 s old sample still measures it.
+    measured_soles_max_age: 0.4
     # [m], [rad] a correction larger than this is not used (planned soles, warning).
     max_sole_correction: 0.25
     max_sole_correction_yaw: 0.5

@@ -107,12 +107,13 @@ class NodeSettings:
     #: odometry): the state at t2 is moved rigidly so that the sole planted from the request to
     #: t2 (the next swing foot) is where it is measured (connection.anchored_to). An estimate
     #: further than measured_soles_max_age [s, sim time] from the request (that sole has been
-    #: on the floor for 0.45 s or more at the request, 0.7 s cycle: an estimate 0.3 s old
-    #: still measures it; the manager's 100 Hz stream lags the /clock under load), or a
+    #: on the floor for about 0.5 s or more at the request, 0.7 s cycle: an estimate 0.4 s
+    #: old still measures it; the manager's 100 Hz stream lags the /clock under load, 0.31 s
+    #: in a CI run at load 8-10), or a
     #: correction larger than max_sole_correction [m] / max_sole_correction_yaw [rad], is
     #: not used (the plan then continues the executing one's soles, as without an estimate).
     plan_from_measured_soles: bool = True
-    measured_soles_max_age: float = 0.3
+    measured_soles_max_age: float = 0.4
     max_sole_correction: float = 0.25
     max_sole_correction_yaw: float = 0.5
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes

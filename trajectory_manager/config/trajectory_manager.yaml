@@ -32,7 +32,7 @@ trajectory_manager:
     feedback_timeout: 0.1
     # [s, wall time] largest feedback age in wall time: in lockstep the sim clock stops with a
     # stopped simulator, so only the wall-time age shows it.
-    feedback_timeout_wall: 2.5
+    feedback_timeout_wall: 4.0
     # No generation request before the first /joint_states.
     require_feedback: true
 

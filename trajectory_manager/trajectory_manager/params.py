@@ -79,7 +79,7 @@ class WatchdogParams:
     """
 
     feedback_timeout: float = 0.1
-    feedback_timeout_wall: float = 2.5
+    feedback_timeout_wall: float = 4.0
     require_feedback: bool = True
 
     def validate(self):
