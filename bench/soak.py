@@ -23,6 +23,8 @@ summary.
 """
 
 import argparse
+import contextlib
+import dataclasses
 import json
 import math
 import os
@@ -89,8 +91,8 @@ class SoakMonitor(Monitor):
     """walking_demo's Monitor plus what a soak needs: every generator info (validation per
     trajectory id), accepted ids, phases and contact diagnostics."""
 
-    def __init__(self, scenario):
-        super().__init__(scenario)
+    def __init__(self, scenario, teleop=True):
+        super().__init__(scenario, teleop=teleop)
         self.info_validation = {}     # trajectory_id -> "validation" value of its info
         self.info_degraded = {}       # trajectory_id -> what its generator gave up (degraded)
         self.delivery = []            # (delivery delay, request to answer) [s wall]
@@ -150,10 +152,14 @@ class SoakMonitor(Monitor):
 
 class System:
     """The walking system of one run: nodes, monitor, expected deaths; a context manager
-    that stops every process it started, also on failure."""
+    that stops every process it started, also on failure.
+
+    ``hosts``: an entered h7_sim_bridge.hosts.Hosts: every node runs on its host
+    (hosts.PLACEMENT), the teleop script as a node of its own on the operator's
+    (scripted_teleop), and the monitor, which then only watches, on the robot's host."""
 
     def __init__(self, scenario, out_dir, extra_params=None, record=False, domain_id=None,
-                 log=print):
+                 log=print, hosts=None):
         self.scenario = tuple(scenario)
         self.out_dir = out_dir
         self.log = log
@@ -170,6 +176,19 @@ class System:
             self.specs["recorder"] = NodeSpec("recorder", "trajectory_manager.recorder_node",
                                               "trajectory_manager", "recorder.yaml",
                                               {"output": os.path.abspath(self.bag)})
+        self.hosts = hosts
+        if hosts is not None:
+            from h7_sim_bridge.hosts import PLACEMENT
+            from h7_sim_bridge.scripted_teleop import save_scenario
+
+            script = os.path.join(out_dir, "teleop_scenario.json")
+            save_scenario(self.scenario, script)
+            self.specs["teleop"] = NodeSpec("teleop", "h7_sim_bridge.scripted_teleop",
+                                            "h7_sim_bridge", args=(script,))
+            for name, spec in self.specs.items():
+                host = PLACEMENT[name]
+                self.specs[name] = dataclasses.replace(spec, prefix=hosts.prefix(host),
+                                                       env=hosts.env(host))
         self.group = NodeGroup(self.specs.values(), self.domain, os.path.join(out_dir, "logs"))
         self.expected_down = set()    # nodes the caller killed or stopped on purpose
         self.crashes = []             # (name, exit code, sim time) of unexpected exits
@@ -197,12 +216,20 @@ class System:
     # -- running ------------------------------------------------------------------------
     def __enter__(self):
         os.environ["ROS_DOMAIN_ID"] = str(self.domain)
+        self._env_before = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
         os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        self._where = contextlib.ExitStack()
         try:
             self.group.start_all()
+            if self.hosts is not None:
+                # The monitor watches from the robot's host; this thread stays there until
+                # the exit, so whatever sockets DDS opens for it are there.
+                os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "SUBNET"
+                self._where.enter_context(self.hosts.inside("robot"))
             rclpy.init()
-            self.mon = SoakMonitor(self.scenario)
+            self.mon = SoakMonitor(self.scenario, teleop=self.hosts is None)
         except BaseException:
+            self._where.close()
             self.group.stop()
             raise
         self.wall0 = time.monotonic()
@@ -214,6 +241,8 @@ class System:
                 self.mon.destroy_node()
             rclpy.try_shutdown()
         finally:
+            self._where.close()
+            os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = self._env_before or "LOCALHOST"
             self.codes = self.group.stop()
         return False
 

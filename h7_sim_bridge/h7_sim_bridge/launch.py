@@ -37,13 +37,19 @@ def _config(package, name):
 
 @dataclass
 class NodeSpec:
-    """One node: its module (run with ``python -m``), config file and parameter overrides."""
+    """One node: its module (run with ``python -m``), config file and parameter overrides;
+    ``prefix``: a command it runs under (e.g. ``ip netns exec <host>``, see hosts.py);
+    ``env``: environment variables on top of the group's; ``args``: arguments before
+    ``--ros-args``."""
 
     name: str
     module: str
     package: str
     config: str = None
     params: dict = field(default_factory=dict)
+    prefix: tuple = ()
+    env: dict = field(default_factory=dict)
+    args: tuple = ()
 
 
 #: The walking system (the recorder is added by the demo when it records).
@@ -96,13 +102,14 @@ class NodeGroup:
 
     def start(self, spec):
         """Start one node process (replacing a dead one of the same name)."""
-        cmd = [sys.executable, "-m", spec.module, "--ros-args"]
+        cmd = [*spec.prefix, sys.executable, "-m", spec.module, *spec.args, "--ros-args"]
         if spec.config:
             cmd += ["--params-file", _config(spec.package, spec.config)]
         cmd += _param_args(spec.params)
         log = open(os.path.join(self.log_dir, f"{spec.name}.log"), "ab")
         self.logs[spec.name] = log
-        self.procs[spec.name] = subprocess.Popen(cmd, env=self.env, stdout=log,
+        env = dict(self.env, **spec.env)
+        self.procs[spec.name] = subprocess.Popen(cmd, env=env, stdout=log,
                                                  stderr=subprocess.STDOUT,
                                                  start_new_session=True)
         return self.procs[spec.name]

@@ -205,10 +205,14 @@ def _tilt(q):
 
 
 class Monitor(Node):
-    """Plays the teleop script and records what the demo summary needs (sim time)."""
+    """Plays the teleop script and records what the demo summary needs (sim time).
 
-    def __init__(self, scenario):
-        super().__init__("walking_demo", parameter_overrides=[
+    ``teleop=False``: plays nothing (another process on another host does; the script is
+    still followed in time for the summary); ``observe=False``: records only the clock and
+    the manager's fall reaction (what the teleop needs)."""
+
+    def __init__(self, scenario, teleop=True, observe=True, name="walking_demo"):
+        super().__init__(name, parameter_overrides=[
             Parameter("use_sim_time", Parameter.Type.BOOL, True)])
         self.scenario = scenario
         self.t0 = None                 # sim time the script started
@@ -239,14 +243,20 @@ class Monitor(Node):
         self.landing_poses = {}        # start time ns -> [(t, side, x, y, yaw)] of them
         self.accepted_starts = []      # start time ns of every accepted trajectory
         self.measured = []             # (t, x, y, yaw) of base_link from /walking/measured_soles
-        self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
-        self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
-        self.posture_pub = self.create_publisher(Vector3, "/walking/torso_posture", 10)
-        self.arms_pub = self.create_publisher(String, "/walking/arm_posture", 10)
-        self.payload_pub = self.create_publisher(InertiaStamped, "/walking/payload", 10)
+        self.teleop = teleop
+        if teleop:
+            self.cmd_pub = self.create_publisher(Twist, "/cmd_vel", 10)
+            self.cycle_pub = self.create_publisher(Float64, "/walking/step_cycle", 10)
+            self.posture_pub = self.create_publisher(Vector3, "/walking/torso_posture", 10)
+            self.arms_pub = self.create_publisher(String, "/walking/arm_posture", 10)
+            self.payload_pub = self.create_publisher(InertiaStamped, "/walking/payload", 10)
         self._payload_sent = None
         be = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.create_subscription(Clock, "/clock", self._on_clock, be)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
+        self.create_timer(0.05, self._on_timer)
+        if not observe:
+            return
         self.create_subscription(Odometry, "/odom", self._on_odom, 50)
         self.create_subscription(PointStamped, "/zmp/measured", self._on_zmp_meas, 50)
         self.create_subscription(PointStamped, "/zmp/desired", self._on_zmp_des, 50)
@@ -254,14 +264,12 @@ class Monitor(Node):
             "l", m), 50)
         self.create_subscription(WrenchStamped, "/r_sole/wrench", lambda m: self._on_wrench(
             "r", m), 50)
-        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
         self.create_subscription(Path, "/walking/footprints", self._on_footprints, 10)
         self.create_subscription(JointState, "/walking/executed", self._on_executed, 50)
         self.create_subscription(JointState, "/joint_states", self._on_joint_states, 50)
         self.create_subscription(Path, "/walking/root_trajectory", self._on_root_path, 10)
         self.create_subscription(Path, "/walking/planned_footprints", self._on_planned, 10)
         self.create_subscription(Path, "/walking/measured_soles", self._on_measured, 50)
-        self.create_timer(0.05, self._on_timer)
 
     def _t(self, stamp):
         return stamp.sec + stamp.nanosec * 1e-9
@@ -473,6 +481,8 @@ class Monitor(Node):
                 self.command_changes.append(self.now)
             self.last_cmd = cmd
             self.get_logger().info(f"t={self.now - self.t0:.1f} s: {seg.label} {cmd}")
+        if not self.teleop:
+            return
         tw = Twist()
         tw.linear.x, tw.linear.y, tw.angular.z = seg.vx, seg.vy, seg.wz
         self.cmd_pub.publish(tw)

@@ -1,0 +1,37 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Fast DDS profile of every node of a multi-host run (h7_sim_bridge.hosts; README
+     "Deployment"): UDPv4 only. Fast DDS's default shared-memory transport would carry the
+     data between processes of one machine past the network (network namespaces share
+     /dev/shm), so the hosts' link, its loss and latency would not be what the nodes see.
+     Discovery: ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET (multicast on the hosts' subnet). -->
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>h7_udpv4</transport_id>
+      <type>UDPv4</type>
+      <!-- One RTPS message per Ethernet frame (MTU 1500 less the IP and UDP headers): a
+           lost frame costs one DDS fragment, re-sent alone on the reader's NACK, instead of
+           the whole 64 kB datagram that IP fragmentation would drop with it. -->
+      <maxMessageSize>1400</maxMessageSize>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="h7_hosts" is_default_profile="true">
+    <rtps>
+      <userTransports>
+        <transport_id>h7_udpv4</transport_id>
+      </userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+    </rtps>
+  </participant>
+  <!-- Every reliable writer announces what it sent every 50 ms (Fast DDS: 3 s), so that a
+       reader learns of a lost fragment in time for the 250 ms generation budget. Only writers
+       with unacknowledged data send these. -->
+  <publisher profile_name="h7_writers" is_default_profile="true">
+    <times>
+      <heartbeatPeriod>
+        <sec>0</sec>
+        <nanosec>50000000</nanosec>
+      </heartbeatPeriod>
+    </times>
+  </publisher>
+</profiles>
