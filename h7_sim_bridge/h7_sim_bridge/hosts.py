@@ -98,6 +98,7 @@ class Hosts:
         self.bridge = f"{self.tag}-sw"
         self.stats_file = os.path.join(work_dir, "link_stats.json")
         self.profile = _config("h7_sim_bridge", "fastdds_hosts.xml")
+        self.root = f"{self.tag}-root"
         self.relay = None
         self._made_ns, self._made_links = [], []
 
@@ -134,9 +135,14 @@ class Hosts:
         return False
 
     def _link(self, *args):
-        _ip("link", *args)
+        """``ip link`` in the namespace the hosts were made from (the caller may be inside a
+        host meanwhile, see inside())."""
+        _ip("-n", self.root, "link", *args)
 
     def _create(self):
+        # A name for the namespace we are in, so that later calls reach its links from any.
+        _ip("netns", "attach", self.root, str(os.getpid()))
+        self._made_ns.append(self.root)
         self._link("add", self.bridge, "type", "bridge")
         self._made_links.append(self.bridge)
         # Flood multicast to every port: DDS discovery must not depend on IGMP snooping.
@@ -190,10 +196,15 @@ class Hosts:
             except subprocess.TimeoutExpired:
                 self.relay.kill()
                 self.relay.wait(timeout=5)
-        for ns in self._made_ns:
-            _ip("netns", "del", ns, check=False)
         for link in self._made_links:
-            _ip("link", "del", link, check=False)
+            _ip("-n", self.root, "link", "del", link, check=False)
+        for ns in self._made_ns:
+            # The root's name goes last (the links are deleted through it); deleting a name
+            # of the namespace we came from only removes the name.
+            if ns != self.root:
+                _ip("netns", "del", ns, check=False)
+        if self.root in self._made_ns:
+            _ip("netns", "del", self.root, check=False)
         self._made_ns, self._made_links = [], []
 
     # -- faults ---------------------------------------------------------------------------

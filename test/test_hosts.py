@@ -1,0 +1,162 @@
+"""The walking system on three hosts (network namespaces, h7_sim_bridge.hosts) over DDS on
+their subnet, the robot behind a link with 2 % frame loss and 10-20 ms latency: the short
+walking scenario, and each of the operator and the brain cut off mid-walk and connected again.
+Every node is a real process on its host; the test's monitor watches from the robot's host.
+Harness: bench/soak.py (System). Needs root (CI runs as root)."""
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+from h7_sim_bridge import hosts as hosts_mod
+from h7_sim_bridge.hosts import Hosts
+from h7_sim_bridge.walking_demo import SHORT_SCENARIO, Segment
+from walk_checks import assert_no_fall
+
+BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
+sys.path.insert(0, BENCH)
+
+import soak  # noqa: E402
+from test_rel_faults import Script, _assert_safe, _phases_between, _standing_still  # noqa: E402
+
+QUIET = (lambda *a: None)
+#: footprint_planner's cmd_timeout [s, sim] (config/footprint_planner.yaml), the step cycle of
+#: the scripts [s], the generation budget [s] (trajectory_manager.yaml).
+CMD_TIMEOUT = 1.0
+CYCLE = 1.0
+BUDGET = 0.25
+
+
+def _namespaces():
+    out = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
+    return [line.split()[0] for line in out.splitlines() if line.strip()]
+
+
+def _accepted_between(system, t_from, t_to):
+    return [t for (t, kind, _, _) in system.mon.diag_events
+            if kind == "accepted" and t_from < t <= t_to]
+
+
+def _report(name, summary, link):
+    """What the run measured (pytest -s shows it; the README's Deployment figures)."""
+    print(f"\n{name}: " + json.dumps({
+        "steps": summary["steps"], "accepted": summary["updates_accepted"],
+        "dropped": summary["updates_rejected"],
+        "joint_trajectory_delivery_delay_s": summary["generation_answer_hop_s"],
+        "request_to_answer_s": summary["generation_request_to_answer_s"],
+        "real_time_factor": summary["real_time_factor"], "link": link}))
+
+
+def _link_was_lossy(link):
+    directions = [v for k, v in link.items() if "->" in k]
+    assert len(directions) == 2, link
+    for d in directions:
+        assert d["forwarded"] > 1000, link
+        # 2 % of the frames, and the latency inside 10-20 ms.
+        assert 0.01 < d["dropped"] / (d["dropped"] + d["forwarded"]) < 0.03, link
+        assert 0.010 <= d["delay_p50_s"] <= 0.020, link
+
+
+def test_stale_namespaces_of_a_dead_owner_are_removed():
+    pid = 4_000_000       # above the kernel's pid_max default: nobody's
+    name = f"{hosts_mod.NAME_PREFIX}{pid:x}-robot"
+    subprocess.run(["ip", "netns", "add", name], check=True)
+    try:
+        assert name in hosts_mod.remove_stale()
+        assert name not in _namespaces()
+    finally:
+        subprocess.run(["ip", "netns", "del", name], capture_output=True)
+
+
+def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
+    with Hosts(str(tmp_path), log=QUIET) as hosts:
+        tag = hosts.tag
+        assert {hosts.namespace(h) for h in hosts_mod.ADDRESSES} <= set(_namespaces())
+        with soak.System(SHORT_SCENARIO, str(tmp_path), record=True, log=QUIET,
+                         hosts=hosts) as system:
+            assert system.spin()
+            summary = system.summary()
+        link = hosts.link_stats()
+    # Nothing of the run is left: namespaces, links, relay.
+    assert not [n for n in _namespaces() if n.startswith(tag)]
+    assert tag not in subprocess.run(["ip", "-o", "link"], capture_output=True,
+                                     text=True).stdout
+    _report("short walk on three hosts", summary, link)
+    _link_was_lossy(link)
+    assert_no_fall(summary)
+    _assert_safe(summary)
+    assert summary["steps"] >= 8
+    assert summary["yaw_rad"] > math.radians(20)
+    # The command followed: the end within 15 % of the /cmd_vel sequence integrated after the
+    # planner's rate limits and turn-per-step cap (walking_demo.command_following_summary).
+    capped = summary["command_following"]["turn_capped"]
+    assert capped["end_error_ratio"] <= 0.15, summary["command_following"]
+    assert summary["displacement_error_ratio"] <= 0.15
+    # Updates accepted every step; whatever was dropped is listed above and is a delivery
+    # loss (late or missing), never a refusal.
+    assert summary["updates_accepted"] >= 6
+    assert set(summary["updates_rejected"]) <= {"late", "missing"} | {
+        k for k in summary["updates_rejected"] if k.startswith("stale")}, \
+        summary["updates_rejected"]
+    # The operator's recorder got the robot's topics across the link.
+    assert os.path.getsize(system.bag) > 100_000
+
+
+def _walk(walk_s, stop_s=2.0, vx=0.15):
+    return (Segment(1.0, label="stand"), Segment(walk_s, vx, step_cycle=CYCLE,
+                                                 label="forward"),
+            Segment(stop_s, label="stop"))
+
+
+def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_path):
+    with Hosts(str(tmp_path), log=QUIET) as hosts:
+        script = Script((3.0, "cut", lambda s: hosts.cut("operator")),
+                        (8.0, "restore", lambda s: hosts.restore("operator")))
+        with soak.System(_walk(13.0), str(tmp_path), log=QUIET, hosts=hosts) as system:
+            assert system.spin(hook=script)
+            summary = system.summary()
+            t_cut, t_restore = script.at["cut"][0], script.at["restore"][0]
+            between = _phases_between(system, t_cut, t_restore)
+            assert "standing" in between and "safe_stop" not in between, system.mon.phases
+            t_stand = next(t for (t, _, p) in system.mon.phases
+                           if t >= t_cut and p == "standing")
+            # The planner's dead-man turns the silence into a zero command; the brain still
+            # answers, so the robot stops with an accepted stopping step: standing within the
+            # timeout, one step cycle (the next request), the budget and the stopping step.
+            print(f"\noperator cut: standing {t_stand - t_cut:.2f} s after the cut")
+            assert t_stand - t_cut <= CMD_TIMEOUT + CYCLE + BUDGET + CYCLE + 0.5
+            assert _accepted_between(system, t_cut, t_stand)
+            assert _standing_still(system, t_stand + 0.5, t_restore)
+            # Connected again: the operator's command walks it again.
+            assert system.mon.moved_between(t_restore, system.mon.now) > 0.15
+            assert _accepted_between(system, t_restore, system.mon.now)
+        _report("operator cut", summary, hosts.link_stats())
+    planner_log = (tmp_path / "logs" / "footprint_planner.log").read_text(errors="replace")
+    assert "no /cmd_vel for" in planner_log
+    _assert_safe(summary)
+
+
+def test_brain_cut_off_the_trajectory_ends_in_its_stop_then_it_walks_again(tmp_path):
+    with Hosts(str(tmp_path), log=QUIET) as hosts:
+        script = Script((3.0, "cut", lambda s: hosts.cut("brain")),
+                        (8.5, "restore", lambda s: hosts.restore("brain")))
+        with soak.System(_walk(13.0), str(tmp_path), log=QUIET, hosts=hosts) as system:
+            assert system.spin(hook=script)
+            summary = system.summary()
+            t_cut, t_restore = script.at["cut"][0], script.at["restore"][0]
+            between = _phases_between(system, t_cut, t_restore)
+            assert "standing" in between and "safe_stop" not in between, system.mon.phases
+            t_stand = next(t for (t, _, p) in system.mon.phases
+                           if t >= t_cut and p == "standing")
+            # No answer crosses: the executing trajectory (3 steps, the last a stop) runs to
+            # its end.
+            print(f"\nbrain cut: standing {t_stand - t_cut:.2f} s after the cut")
+            assert not _accepted_between(system, t_cut + BUDGET, t_stand)
+            assert t_stand - t_cut <= 3 * CYCLE + CYCLE + 0.5
+            assert _standing_still(system, t_stand + 0.5, t_restore)
+            assert system.mon.moved_between(t_restore, system.mon.now) > 0.15
+            assert _accepted_between(system, t_restore, system.mon.now)
+        _report("brain cut", summary, hosts.link_stats())
+    _assert_safe(summary)
