@@ -9,6 +9,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 
 from h7_sim_bridge import hosts as hosts_mod
 from h7_sim_bridge.hosts import Hosts
@@ -19,7 +20,7 @@ BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, BENCH)
 
 import soak  # noqa: E402
-from test_rel_faults import Script, _assert_safe, _phases_between, _standing_still  # noqa: E402
+from test_rel_faults import Script, _phases_between, _standing_still  # noqa: E402
 
 QUIET = (lambda *a: None)
 #: footprint_planner's cmd_timeout [s, sim] (config/footprint_planner.yaml), the step cycle of
@@ -27,6 +28,21 @@ QUIET = (lambda *a: None)
 CMD_TIMEOUT = 1.0
 CYCLE = 1.0
 BUDGET = 0.25
+
+
+def _assert_safe(system, summary, cut=False):
+    """No fall, no crash, and every accepted trajectory whose generator info the monitor saw
+    was validated. After a cut the monitor (this process: Fast DDS's default 20 s lease, not
+    the nodes' 60 s profile) may have been forgotten by the brain and be discovered again a
+    few seconds after the link returns, missing the infos of up to two trajectories then."""
+    assert not summary["fell"], summary.get("fall_reasons")
+    assert summary["max_tilt_deg"] < 20 and summary["max_root_drop_m"] < 0.15
+    assert summary["node_crashes"] == 0, summary["crashes"]
+    seen = system.mon.info_validation
+    accepted = system.mon.accepted_ids
+    assert not [tid for tid in accepted if tid in seen and seen[tid] != "ok"], seen
+    unseen = [tid for tid in accepted if tid not in seen]
+    assert len(unseen) <= (2 if cut else 0), unseen
 
 
 def _namespaces():
@@ -86,7 +102,7 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
     _report("short walk on three hosts", summary, link)
     _link_was_lossy(link)
     assert_no_fall(summary)
-    _assert_safe(summary)
+    _assert_safe(system, summary)
     assert summary["steps"] >= 8
     assert summary["yaw_rad"] > math.radians(20)
     # The command followed: the end within 15 % of the /cmd_vel sequence integrated after the
@@ -135,17 +151,31 @@ def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_p
         _report("operator cut", summary, hosts.link_stats())
     planner_log = (tmp_path / "logs" / "footprint_planner.log").read_text(errors="replace")
     assert "no /cmd_vel for" in planner_log
-    _assert_safe(summary)
+    _assert_safe(system, summary, cut=True)
 
 
 def test_brain_cut_off_the_trajectory_ends_in_its_stop_then_it_walks_again(tmp_path):
     with Hosts(str(tmp_path), log=QUIET) as hosts:
-        script = Script((3.0, "cut", lambda s: hosts.cut("brain")),
-                        (8.5, "restore", lambda s: hosts.restore("brain")))
-        with soak.System(_walk(13.0), str(tmp_path), log=QUIET, hosts=hosts) as system:
-            assert system.spin(hook=script)
+        script = Script((3.0, "cut", lambda s: hosts.cut("brain")))
+
+        def restore_once_standing(s):
+            # In lockstep every request the brain cannot answer holds the simulator for the
+            # manager's generation_wait_timeout (2 s wall): the cut ends 1 s after the robot
+            # stands (it took 29 s wall at a real-time factor of 0.13, inside the profile's
+            # 60 s lease, after which the hosts would discover each other anew).
+            script(s)
+            if "cut" in script.at and "restore" not in script.at:
+                t_cut = script.at["cut"][0]
+                stood = [t for (t, _, p) in s.mon.phases if t >= t_cut and p == "standing"]
+                if stood and s.mon.now >= stood[0] + 1.0:
+                    hosts.restore("brain")
+                    script.at["restore"] = (s.mon.now, time.monotonic())
+
+        with soak.System(_walk(10.0), str(tmp_path), log=QUIET, hosts=hosts) as system:
+            assert system.spin(hook=restore_once_standing)
             summary = system.summary()
             t_cut, t_restore = script.at["cut"][0], script.at["restore"][0]
+            print(f"\nbrain cut: {script.at['restore'][1] - script.at['cut'][1]:.1f} s wall")
             between = _phases_between(system, t_cut, t_restore)
             assert "standing" in between and "safe_stop" not in between, system.mon.phases
             t_stand = next(t for (t, _, p) in system.mon.phases
@@ -159,4 +189,117 @@ def test_brain_cut_off_the_trajectory_ends_in_its_stop_then_it_walks_again(tmp_p
             assert system.mon.moved_between(t_restore, system.mon.now) > 0.15
             assert _accepted_between(system, t_restore, system.mon.now)
         _report("brain cut", summary, hosts.link_stats())
-    _assert_safe(summary)
+    _assert_safe(system, summary, cut=True)
+
+
+#: A stranger's node (no profile: a default ROS 2 participant on the domain, SUBNET discovery):
+#: publishes /cmd_vel and /joint_commands (bent knees) at 20 Hz for DURATION s and prints how
+#: many subscriptions each publisher ever matched.
+INTRUDER = r'''
+import json, sys, time
+import rclpy
+from geometry_msgs.msg import Twist
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from h7_description import JOINT_NAMES
+duration = float(sys.argv[1])
+rclpy.init()
+node = rclpy.create_node("intruder")
+cmd = node.create_publisher(Twist, "/cmd_vel", 10)
+joints = node.create_publisher(JointTrajectory, "/joint_commands", 10)
+seen = {"cmd_vel": 0, "joint_commands": 0}
+end = time.monotonic() + duration
+while time.monotonic() < end:
+    t = Twist()
+    t.linear.x = 0.3
+    cmd.publish(t)
+    msg = JointTrajectory(joint_names=list(JOINT_NAMES))
+    for k in range(20):
+        p = JointTrajectoryPoint(positions=[0.5] * len(JOINT_NAMES))
+        p.time_from_start.nanosec = k * 1_000_000
+        msg.points.append(p)
+    joints.publish(msg)
+    seen["cmd_vel"] = max(seen["cmd_vel"], cmd.get_subscription_count())
+    seen["joint_commands"] = max(seen["joint_commands"], joints.get_subscription_count())
+    rclpy.spin_once(node, timeout_sec=0.05)
+print(json.dumps(seen))
+'''
+#: A /joint_commands subscriber on the robot's host (the control: does the stranger reach it?).
+LISTENER = r'''
+import sys, time
+import rclpy
+from trajectory_msgs.msg import JointTrajectory
+rclpy.init()
+node = rclpy.create_node("robot_side_listener")
+node.create_subscription(JointTrajectory, "/joint_commands", lambda m: None, 10)
+end = time.monotonic() + float(sys.argv[1])
+while time.monotonic() < end:
+    rclpy.spin_once(node, timeout_sec=0.1)
+'''
+
+
+def _intruder(hosts, duration, domain):
+    from h7_sim_bridge.launch import ros_environment
+
+    env = dict(ros_environment(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="SUBNET")
+    return subprocess.Popen([*hosts.prefix("intruder"), sys.executable, "-c", INTRUDER,
+                             str(duration)], env=env, stdout=subprocess.PIPE, text=True)
+
+
+def test_a_stranger_on_the_robots_other_network_cannot_command_it(tmp_path):
+    from h7_sim_bridge.launch import private_domain_id, ros_environment
+
+    # The control: with the subnet's profile alone (no whitelist), the stranger on the
+    # robot's second link reaches a /joint_commands subscriber on the robot's host.
+    domain = private_domain_id()
+    with Hosts(str(tmp_path / "control"), log=QUIET, outside=True,
+               robot_whitelist=False) as hosts:
+        env = dict(ros_environment(domain), **hosts.env("robot"))
+        listener = subprocess.Popen([*hosts.prefix("robot"), sys.executable, "-c", LISTENER,
+                                     "12"], env=env)
+        try:
+            out, _ = _intruder(hosts, 8.0, domain).communicate(timeout=60)
+        finally:
+            listener.terminate()
+            listener.wait(timeout=10)
+    assert json.loads(out)["joint_commands"] >= 1, out
+    # The robot's profile (config/fastdds_robot.xml) binds its DDS to the subnet: the
+    # stranger publishes to nobody and the standing robot does not move.
+    stand = (Segment(9.0, label="stand"),)
+    with Hosts(str(tmp_path), log=QUIET, outside=True) as hosts:
+        intruder = {}
+
+        def start(s):
+            intruder["p"] = _intruder(hosts, 6.0, s.domain)
+            intruder["t"] = s.mon.now
+
+        script = Script((1.0, "intruder", start))
+        with soak.System(stand, str(tmp_path), log=QUIET, hosts=hosts) as system:
+            try:
+                assert system.spin(hook=script)
+                out, _ = intruder["p"].communicate(timeout=60)
+            finally:
+                if "p" in intruder and intruder["p"].poll() is None:
+                    intruder["p"].kill()
+            summary = system.summary()
+            js = [(t, q) for t, q in system.mon.joint_states if t >= intruder["t"]]
+            od = [(x, y) for (t, x, y, *_) in system.mon.odom if t >= intruder["t"]]
+            moved = math.hypot(od[-1][0] - od[0][0], od[-1][1] - od[0][1])
+    seen = json.loads(out)
+    print(f"\nstranger: matched {seen}, robot moved {moved:.4f} m")
+    assert seen == {"cmd_vel": 0, "joint_commands": 0}, seen
+    assert len(js) > 100
+    assert max(abs(q - js[0][1]).max() for _, q in js) < 0.01
+    assert moved < 0.005
+    assert summary["updates_accepted"] == 0
+    _assert_safe(system, summary)
+
+
+def test_the_robot_profile_whitelists_the_robots_address():
+    import xml.etree.ElementTree as ET
+
+    from h7_sim_bridge.launch import _config
+
+    ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
+    root = ET.parse(_config("h7_sim_bridge", "fastdds_robot.xml")).getroot()
+    addresses = [a.text for a in root.iterfind(".//f:interfaceWhiteList/f:address", ns)]
+    assert addresses == [hosts_mod.ADDRESSES["robot"]]

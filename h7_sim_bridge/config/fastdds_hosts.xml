@@ -21,6 +21,18 @@
         <transport_id>h7_udpv4</transport_id>
       </userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
+      <!-- Others keep this participant for 60 s of silence (Fast DDS: 20 s): a host cut off
+           for less stays matched and its reliable topics resume where they were. A lockstep
+           run whose brain is cut off crawls (every unanswered request holds the simulator
+           for the manager's generation_wait_timeout, 2 s wall): a cut of 4 s simulated took
+           29 s wall here. -->
+      <builtin>
+        <discovery_config>
+          <leaseDuration>
+            <sec>60</sec>
+          </leaseDuration>
+        </discovery_config>
+      </builtin>
     </rtps>
   </participant>
   <!-- Every reliable writer announces what it sent every 50 ms (Fast DDS: 3 s), so that a

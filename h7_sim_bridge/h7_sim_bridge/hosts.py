@@ -34,6 +34,10 @@ from .launch import _config
 #: Host -> address on the subnet (a private range no machine here uses).
 SUBNET_PREFIX = 24
 ADDRESSES = {"operator": "10.77.0.1", "brain": "10.77.0.2", "robot": "10.77.0.3"}
+#: The robot's second network (another link, not the hosts' subnet) and a stranger on it:
+#: the robot's DDS is bound to its address on the subnet only (config/fastdds_robot.xml).
+OUTSIDE_PREFIX = 24
+OUTSIDE = {"robot": "10.78.0.3", "intruder": "10.78.0.9"}
 #: Node -> host (the paper's layout: the joystick PC, the planning PC, the robot).
 PLACEMENT = {"teleop": "operator", "recorder": "operator",
              "pattern_generator": "brain", "footprint_planner": "brain",
@@ -46,7 +50,7 @@ LINK_DELAY = (0.010, 0.020)
 #: Every namespace and link of a run is named ``h7<owner pid, hex><tag>``.
 NAME_PREFIX = "h7"
 CLONE_NEWNET = 0x40000000
-_TAGS = {"operator": "op", "brain": "br", "robot": "rb"}
+_TAGS = {"operator": "op", "brain": "br", "robot": "rb", "intruder": "in"}
 
 
 def _ip(*args, check=True):
@@ -90,7 +94,8 @@ class Hosts:
     ``delay`` (min, max) [s] are those of the robot's link; ``work_dir`` gets the relay's
     stats (``link_stats.json``) and log."""
 
-    def __init__(self, work_dir, loss=LINK_LOSS, delay=LINK_DELAY, seed=0, log=None):
+    def __init__(self, work_dir, loss=LINK_LOSS, delay=LINK_DELAY, seed=0, log=None,
+                 outside=False, robot_whitelist=True):
         self.work_dir = work_dir
         self.loss, self.delay, self.seed = loss, tuple(delay), seed
         self.log = log or (lambda *a: None)
@@ -98,6 +103,10 @@ class Hosts:
         self.bridge = f"{self.tag}-sw"
         self.stats_file = os.path.join(work_dir, "link_stats.json")
         self.profile = _config("h7_sim_bridge", "fastdds_hosts.xml")
+        self.robot_profile = _config("h7_sim_bridge", "fastdds_robot.xml") \
+            if robot_whitelist else self.profile
+        self.outside = outside
+        self.outside_bridge = f"{self.tag}-ow"
         self.root = f"{self.tag}-root"
         self.relay = None
         self._made_ns, self._made_links = [], []
@@ -117,7 +126,8 @@ class Hosts:
     def env(self, host=None):
         """Environment for DDS across the hosts (on top of launch.ros_environment)."""
         return {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET",
-                "FASTRTPS_DEFAULT_PROFILES_FILE": self.profile}
+                "FASTRTPS_DEFAULT_PROFILES_FILE": (self.robot_profile if host == "robot"
+                                                   else self.profile)}
 
     # -- set-up ---------------------------------------------------------------------------
     def __enter__(self):
@@ -177,6 +187,33 @@ class Hosts:
             else:
                 self._link("set", port, "master", self.bridge)
                 self._link("set", port, "up")
+        if self.outside:
+            self._create_outside()
+
+    def _create_outside(self):
+        """The robot's second link: another bridge with the intruder's host on it."""
+        self._link("add", self.outside_bridge, "type", "bridge")
+        self._made_links.append(self.outside_bridge)
+        self._link("set", self.outside_bridge, "up")
+        ns = self.namespace("intruder")
+        _ip("netns", "add", ns)
+        self._made_ns.append(ns)
+        for host, addr in OUTSIDE.items():
+            ns = self.namespace(host)
+            port = f"{self.tag}-o{_TAGS[host][0]}"
+            inner = f"{port}i"
+            dev = "eth1" if host == "robot" else "eth0"
+            self._link("add", inner, "type", "veth", "peer", "name", port)
+            self._made_links.append(port)
+            self._link("set", inner, "netns", ns)
+            _ip("-n", ns, "link", "set", inner, "name", dev)
+            _ip("-n", ns, "addr", "add", f"{addr}/{OUTSIDE_PREFIX}", "dev", dev)
+            _ip("-n", ns, "link", "set", "lo", "up")
+            _ip("-n", ns, "link", "set", dev, "up")
+            if host == "intruder":
+                _ip("-n", ns, "route", "add", "224.0.0.0/4", "dev", dev)
+            self._link("set", port, "master", self.outside_bridge)
+            self._link("set", port, "up")
 
     def _start_relay(self, a, b):
         log = open(os.path.join(self.work_dir, "lossy_link.log"), "ab")
