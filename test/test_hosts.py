@@ -94,6 +94,7 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
                          hosts=hosts) as system:
             assert system.spin()
             summary = system.summary()
+            graph = _graph(system.mon)
         link = hosts.link_stats()
     # Nothing of the run is left: namespaces, links, relay.
     assert not [n for n in _namespaces() if n.startswith(tag)]
@@ -118,6 +119,47 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
         summary["updates_rejected"]
     # The operator's recorder got the robot's topics across the link.
     assert os.path.getsize(system.bag) > 100_000
+    # Every topic and service each node used is one the SROS2 policy allows it.
+    policy = _policy()
+    assert set(graph) == {"h7_sim_bridge", "trajectory_manager", "pattern_generator",
+                          "footprint_planner_node", "teleop", "recorder"}, graph.keys()
+    for node, used in graph.items():
+        for kind in ("publish", "subscribe", "reply"):
+            assert used[kind] and used[kind] <= policy[node][kind], (
+                node, kind, used[kind] - policy[node][kind])
+
+
+POLICY = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "docs",
+                      "security", "h7.policy.xml")
+
+
+def _policy():
+    """{node: {"publish"|"subscribe"|"reply": absolute names}} of docs/security/h7.policy.xml."""
+    import xml.etree.ElementTree as ET
+
+    out = {}
+    for prof in ET.parse(POLICY).getroot().iter("profile"):
+        node = prof.get("node")
+        rules = out.setdefault(node, {"publish": set(), "subscribe": set(), "reply": set()})
+        for group in prof:
+            for kind in rules:
+                if group.get(kind) == "ALLOW":
+                    rules[kind] |= {("/" + node + e.text[1:]) if e.text.startswith("~")
+                                    else "/" + e.text for e in group}
+    return out
+
+
+def _graph(mon):
+    """{node: {"publish", "subscribe", "reply"}} as the DDS graph shows them (every node in /)."""
+    out = {}
+    for name, ns in mon.get_node_names_and_namespaces():
+        if name == mon.get_name():
+            continue
+        out[name] = {
+            "publish": {t for t, _ in mon.get_publisher_names_and_types_by_node(name, ns)},
+            "subscribe": {t for t, _ in mon.get_subscriber_names_and_types_by_node(name, ns)},
+            "reply": {t for t, _ in mon.get_service_names_and_types_by_node(name, ns)}}
+    return out
 
 
 def _walk(walk_s, stop_s=2.0, vx=0.15):

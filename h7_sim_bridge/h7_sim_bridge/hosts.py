@@ -153,11 +153,9 @@ class Hosts:
         # A name for the namespace we are in, so that later calls reach its links from any.
         _ip("netns", "attach", self.root, str(os.getpid()))
         self._made_ns.append(self.root)
-        self._link("add", self.bridge, "type", "bridge")
+        # Multicast flooded to every port: DDS discovery must not depend on IGMP snooping.
+        self._link("add", self.bridge, "type", "bridge", "mcast_snooping", "0")
         self._made_links.append(self.bridge)
-        # Flood multicast to every port: DDS discovery must not depend on IGMP snooping.
-        with open(f"/sys/class/net/{self.bridge}/bridge/multicast_snooping", "w") as f:
-            f.write("0")
         self._link("set", self.bridge, "up")
         for host, addr in ADDRESSES.items():
             ns = self.namespace(host)
@@ -192,7 +190,7 @@ class Hosts:
 
     def _create_outside(self):
         """The robot's second link: another bridge with the intruder's host on it."""
-        self._link("add", self.outside_bridge, "type", "bridge")
+        self._link("add", self.outside_bridge, "type", "bridge", "mcast_snooping", "0")
         self._made_links.append(self.outside_bridge)
         self._link("set", self.outside_bridge, "up")
         ns = self.namespace("intruder")
