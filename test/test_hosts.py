@@ -28,6 +28,9 @@ QUIET = (lambda *a: None)
 CMD_TIMEOUT = 1.0
 CYCLE = 1.0
 BUDGET = 0.25
+#: [s] what the stopping step adds to its cycle: the last double support, which brings the
+#: feet side by side and ends at rest (pattern_generator; 1.0 s steps).
+STOP_REST = 0.8
 
 
 def _assert_safe(system, summary, cut=False):
@@ -181,11 +184,16 @@ def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_p
             t_stand = next(t for (t, _, p) in system.mon.phases
                            if t >= t_cut and p == "standing")
             # The planner's dead-man turns the silence into a zero command; the brain still
-            # answers, so the robot stops with an accepted stopping step: standing within the
-            # timeout, one step cycle (the next request), the budget and the stopping step.
-            print(f"\noperator cut: standing {t_stand - t_cut:.2f} s after the cut")
-            assert t_stand - t_cut <= CMD_TIMEOUT + CYCLE + BUDGET + CYCLE + 0.5
-            assert _accepted_between(system, t_cut, t_stand)
+            # answers, so the robot stops with an accepted stopping step, which takes over
+            # within the timeout, one step cycle (the next request) and the budget, and ends
+            # standing within one step cycle and the stop's final double support.
+            stops = [float(v["start_time"]) for (t, kind, _, v) in system.mon.diag_events
+                     if kind == "accepted" and t_cut + CMD_TIMEOUT < t <= t_stand]
+            print(f"\noperator cut: standing {t_stand - t_cut:.2f} s after the cut, the "
+                  f"stopping plan from {stops[0] - t_cut if stops else None} s")
+            assert stops, system.mon.diag_events
+            assert stops[0] - t_cut <= CMD_TIMEOUT + CYCLE + BUDGET + 0.1
+            assert t_stand - stops[0] <= CYCLE + STOP_REST
             assert _standing_still(system, t_stand + 0.5, t_restore)
             # Connected again: the operator's command walks it again.
             assert system.mon.moved_between(t_restore, system.mon.now) > 0.15

@@ -67,8 +67,23 @@ def _pid_alive(pid):
     return True
 
 
+def _is_a_host(name):
+    """Whether the named namespace is one of the hosts, not a name a run gave the namespace it
+    was made from (``-root``: every process of this machine may be in that one)."""
+    if name.endswith("-root"):
+        return False
+    try:
+        ino = os.stat(f"/run/netns/{name}").st_ino
+        ours = {os.stat(p).st_ino for p in ("/proc/thread-self/ns/net", "/proc/self/ns/net",
+                                             "/proc/1/ns/net") if os.path.exists(p)}
+    except OSError:
+        return False
+    return ino not in ours
+
+
 def remove_stale(log=None):
-    """Delete the namespaces and links of earlier runs whose owning process is gone."""
+    """Delete the namespaces and links of earlier runs whose owning process is gone, and the
+    processes still running in those namespaces."""
     pat = re.compile(rf"^{NAME_PREFIX}([0-9a-f]+)-")
     removed = []
     names = _ip("netns", "list", check=False).stdout.split()
@@ -80,6 +95,13 @@ def remove_stale(log=None):
         if not m or _pid_alive(int(m.group(1), 16)):
             continue
         if name in names:
+            if _is_a_host(name):
+                # Nodes of a run whose harness was killed outlive it in its namespaces.
+                for pid in _ip("netns", "pids", name, check=False).stdout.split():
+                    try:
+                        os.kill(int(pid), signal.SIGKILL)
+                    except (ProcessLookupError, ValueError):
+                        pass
             _ip("netns", "del", name, check=False)
         else:
             _ip("link", "del", name, check=False)

@@ -148,8 +148,12 @@ class LossyLink:
             timeout = STATS_PERIOD if nr is None else max(0.0, min(STATS_PERIOD, nr - now))
             ready, _, _ = select.select(fds, [], [], timeout)
             now = time.monotonic()
-            for fd in ready:
-                self._receive(self.by_fd[fd], now)
+            try:
+                for fd in ready:
+                    self._receive(self.by_fd[fd], now)
+            except OSError as exc:   # an interface is gone (its namespace deleted): the end
+                print(f"lossy_link: {exc}; stopping", file=sys.stderr)
+                break
             self._release(now)
             if stats_file and now >= next_stats:
                 write_stats(stats_file, self.stats())
