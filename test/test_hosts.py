@@ -65,6 +65,7 @@ def _report(name, summary, link):
         "dropped": summary["updates_rejected"],
         "joint_trajectory_delivery_delay_s": summary["generation_answer_hop_s"],
         "request_to_answer_s": summary["generation_request_to_answer_s"],
+        "command_following": summary.get("command_following"),
         "real_time_factor": summary["real_time_factor"], "link": link}))
 
 
@@ -109,10 +110,10 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
     _assert_safe(system, summary)
     assert summary["steps"] >= 8
     assert summary["yaw_rad"] > math.radians(20)
-    # The command followed: the end within 15 % of the /cmd_vel sequence integrated after the
-    # planner's rate limits and turn-per-step cap (walking_demo.command_following_summary).
-    capped = summary["command_following"]["turn_capped"]
-    assert capped["end_error_ratio"] <= 0.15, summary["command_following"]
+    # The command followed: the end within 15 % of the displacement of the /cmd_vel sequence
+    # integrated after the planner's rate limits (walking_demo.command_following_summary).
+    following = summary["command_following"]
+    assert following["end_error_ratio"] <= 0.15, following
     assert summary["displacement_error_ratio"] <= 0.15
     # Updates accepted every step; whatever was dropped is listed above and is a delivery
     # loss (late or missing), never a refusal.
