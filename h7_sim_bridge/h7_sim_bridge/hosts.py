@@ -18,6 +18,8 @@ namespaces, bridge and links are deleted; on entry the leftovers of runs whose p
 (names carry the owner's pid) are deleted first. Nodes run in a host with the prefix command
 ``Hosts.prefix(host)`` (``ip netns exec <namespace>``, see launch.NodeSpec.prefix);
 ``Hosts.inside(host)`` moves the calling thread there (for an in-process rclpy context).
+``Hosts(outside=True)`` also gives the robot a second link to another bridge with a fourth
+host, ``intruder``, on it (the robot's profile binds its DDS to the subnet only).
 """
 
 import contextlib
@@ -27,7 +29,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 
 from .launch import _config
 
@@ -304,12 +305,3 @@ class Hosts:
             os.close(here)
             os.close(there)
 
-
-def wait_for(predicate, timeout, period=0.05):
-    """Poll ``predicate()`` until true or ``timeout`` [s] passes; returns its last value."""
-    deadline = time.monotonic() + timeout
-    value = predicate()
-    while not value and time.monotonic() < deadline:
-        time.sleep(period)
-        value = predicate()
-    return value
