@@ -158,7 +158,7 @@ class System:
 
     ``hosts``: an entered h7_sim_bridge.hosts.Hosts: every node runs on its host
     (hosts.PLACEMENT), the teleop script as a node of its own on the operator's
-    (scripted_teleop), and the monitor, which then only watches, on the robot's host."""
+    (scripted_teleop_node), and the monitor, which then only watches, on the robot's host."""
 
     def __init__(self, scenario, out_dir, extra_params=None, record=False, domain_id=None,
                  log=print, hosts=None):
@@ -181,11 +181,11 @@ class System:
         self.hosts = hosts
         if hosts is not None:
             from h7_sim_bridge.hosts import PLACEMENT
-            from h7_sim_bridge.scripted_teleop import save_scenario
+            from h7_sim_bridge.scripted_teleop_node import save_scenario
 
             script = os.path.join(out_dir, "teleop_scenario.json")
             save_scenario(self.scenario, script)
-            self.specs["teleop"] = NodeSpec("teleop", "h7_sim_bridge.scripted_teleop",
+            self.specs["teleop"] = NodeSpec("teleop", "h7_sim_bridge.scripted_teleop_node",
                                             "h7_sim_bridge", args=(script,))
             for name, spec in self.specs.items():
                 host = PLACEMENT[name]
