@@ -6,7 +6,9 @@ Harness: bench/soak.py (System). Needs root (CI runs as root)."""
 
 import json
 import math
+import multiprocessing
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -46,6 +48,69 @@ def _assert_safe(system, summary, cut=False):
     assert not [tid for tid in accepted if tid in seen and seen[tid] != "ok"], seen
     unseen = [tid for tid in accepted if tid not in seen]
     assert len(unseen) <= (2 if cut else 0), unseen
+
+
+#: [s wall] a hung run is stopped after this (a hang guard, not a speed check).
+RUN_TIMEOUT = 1500.0
+
+
+def _in_a_fresh_process(body, tmp_path):
+    """Run ``body(tmp_path)`` in a new interpreter and raise its failure here. Fast DDS keeps
+    network state of a process's first participant for the later ones (a participant made
+    inside a host after one outside it discovers nobody), and this test process made
+    participants outside the hosts before (the other tests)."""
+    ctx = multiprocessing.get_context("spawn")
+    receive, send = ctx.Pipe(duplex=False)
+    child = ctx.Process(target=_child, args=(body.__name__, tmp_path, send))
+    child.start()
+    send.close()
+    failure = "the run ended without a result"
+    try:
+        if receive.poll(RUN_TIMEOUT):
+            failure = receive.recv()
+        else:
+            failure = f"no result after {RUN_TIMEOUT} s"
+    except EOFError:
+        pass
+    finally:
+        child.join(timeout=60)
+        if child.is_alive():
+            os.kill(child.pid, signal.SIGINT)     # its context managers clean the hosts up
+            child.join(timeout=60)
+        if child.is_alive():
+            child.kill()
+            child.join()
+    if failure is not None:
+        raise AssertionError(failure)
+
+
+def _child(name, tmp_path, send):
+    import traceback
+
+    try:
+        globals()[name](tmp_path)
+        send.send(None)
+    except BaseException:     # noqa: BLE001 - reported to the test in the parent
+        send.send(traceback.format_exc())
+    finally:
+        send.close()
+        sys.stdout.flush()
+
+
+def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
+    _in_a_fresh_process(_short_walk, tmp_path)
+
+
+def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_path):
+    _in_a_fresh_process(_operator_cut, tmp_path)
+
+
+def test_brain_cut_off_the_trajectory_ends_in_its_stop_then_it_walks_again(tmp_path):
+    _in_a_fresh_process(_brain_cut, tmp_path)
+
+
+def test_a_stranger_on_the_robots_other_network_cannot_command_it(tmp_path):
+    _in_a_fresh_process(_stranger, tmp_path)
 
 
 def _namespaces():
@@ -90,7 +155,7 @@ def test_stale_namespaces_of_a_dead_owner_are_removed():
         subprocess.run(["ip", "netns", "del", name], capture_output=True)
 
 
-def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
+def _short_walk(tmp_path):
     with Hosts(str(tmp_path), log=QUIET) as hosts:
         tag = hosts.tag
         assert {hosts.namespace(h) for h in hosts_mod.ADDRESSES} <= set(_namespaces())
@@ -99,6 +164,9 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
             assert system.spin()
             summary = system.summary()
             graph = _graph(system.mon)
+            start = next(o for o in system.mon.odom if o[0] >= system.mon.cmd_log[0][0])
+            end = system.mon.odom[-1]
+            walked = math.hypot(end[1] - start[1], end[2] - start[2])
         link = hosts.link_stats()
     # Nothing of the run is left: namespaces, links, relay.
     assert not [n for n in _namespaces() if n.startswith(tag)]
@@ -113,6 +181,8 @@ def test_short_walk_on_three_hosts_over_the_lossy_link(tmp_path):
     # The command followed: the end within 15 % of the displacement of the /cmd_vel sequence
     # integrated after the planner's rate limits (walking_demo.command_following_summary).
     following = summary["command_following"]
+    assert abs(walked / following["reference_displacement_m"] - 1.0) <= 0.15, (walked,
+                                                                              following)
     assert following["end_error_ratio"] <= 0.15, following
     assert summary["displacement_error_ratio"] <= 0.15
     # Updates accepted every step; whatever was dropped is listed above and is a delivery
@@ -172,7 +242,7 @@ def _walk(walk_s, stop_s=2.0, vx=0.15):
             Segment(stop_s, label="stop"))
 
 
-def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_path):
+def _operator_cut(tmp_path):
     with Hosts(str(tmp_path), log=QUIET) as hosts:
         script = Script((3.0, "cut", lambda s: hosts.cut("operator")),
                         (8.0, "restore", lambda s: hosts.restore("operator")))
@@ -205,7 +275,7 @@ def test_operator_cut_off_the_dead_man_stops_the_robot_then_it_walks_again(tmp_p
     _assert_safe(system, summary, cut=True)
 
 
-def test_brain_cut_off_the_trajectory_ends_in_its_stop_then_it_walks_again(tmp_path):
+def _brain_cut(tmp_path):
     with Hosts(str(tmp_path), log=QUIET) as hosts:
         script = Script((3.0, "cut", lambda s: hosts.cut("brain")))
 
@@ -296,7 +366,7 @@ def _intruder(hosts, duration, domain):
                              str(duration)], env=env, stdout=subprocess.PIPE, text=True)
 
 
-def test_a_stranger_on_the_robots_other_network_cannot_command_it(tmp_path):
+def _stranger(tmp_path):
     from h7_sim_bridge.launch import private_domain_id, ros_environment
 
     # The control: with the subnet's profile alone (no whitelist), the stranger on the
