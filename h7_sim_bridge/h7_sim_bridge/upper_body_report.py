@@ -29,6 +29,10 @@ CONTINUITY_SPACING = 0.01
 MAX_SAMPLE_GAP = 0.015
 #: Fewest settled samples for a tracking figure.
 MIN_SAMPLES = 5
+#: The measured arms are judged where the executed ones have held the preset this long [s]:
+#: when a blend into the next trajectory takes the executed arms out of the tolerance for a
+#: moment, the servos' catching up after it is not an error of the hold.
+ARM_HOLD_SETTLE = 0.1
 
 ARM_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in h7.LEFT_ARM + h7.RIGHT_ARM])
 UPPER_COLUMNS = np.array([i for i, n in enumerate(h7.JOINT_NAMES)
@@ -141,10 +145,25 @@ def preset_reference(name):
     return reference
 
 
+def _time_inside(t, inside):
+    """For each sample, how long [s] ``inside`` (bool (N,)) has been true without a break up to
+    it (0 where false). t: (N,) increasing times [s]."""
+    out = np.zeros(t.size)
+    start = None
+    for k in range(t.size):
+        if inside[k]:
+            start = t[k] if start is None else start
+            out[k] = t[k] - start
+        else:
+            start = None
+    return out
+
+
 def arm_tracking(windows, scenario, executed_t, executed_q, measured_t, measured_q):
     """Per segment: when the executed upper body reached the preset (ARM_REACHED_TOL on all
     22 upper-body joints, periodic parts included), and the measured arm joints' error from
-    the preset while the executed ones hold it. Also the largest executed arm step per
+    the preset where the executed ones have held it for ARM_HOLD_SETTLE, at measured samples
+    no further than MAX_SAMPLE_GAP away. Also the largest executed arm step per
     CONTINUITY_SPACING. Times (N,) [s], joints (N, 36) [rad]."""
     out = {"segments": []}
     if executed_t.size < 2:
@@ -169,13 +188,21 @@ def arm_tracking(windows, scenario, executed_t, executed_q, measured_t, measured
             entry["held_s"] = float(t[last - 1] - t[first])
             # Every sample from the first reach on where the executed arms are at the preset
             # (a blend into the next trajectory may leave the tolerance for a moment).
-            at = np.flatnonzero(err < ARM_REACHED_TOL)
+            inside = err < ARM_REACHED_TOL
+            at = np.flatnonzero(inside)
             entry["at_preset_s"] = float(at.size * np.median(np.diff(t))) if t.size > 1 \
                 else 0.0
-            if measured_t.size > 1 and at.size >= MIN_SAMPLES:
-                meas = np.column_stack([np.interp(t[at], measured_t, measured_q[:, j])
+            held = at[_time_inside(t, inside)[at] >= ARM_HOLD_SETTLE]
+            if measured_t.size > 1:
+                # Only where a measured sample is near: no interpolation across dropped ones.
+                k = np.clip(np.searchsorted(measured_t, t[held]), 1, measured_t.size - 1)
+                near = np.minimum(np.abs(measured_t[k] - t[held]),
+                                  np.abs(measured_t[k - 1] - t[held]))
+                held = held[near <= MAX_SAMPLE_GAP]
+            if measured_t.size > 1 and held.size >= MIN_SAMPLES:
+                meas = np.column_stack([np.interp(t[held], measured_t, measured_q[:, j])
                                         for j in ARM_COLUMNS])
-                e = np.abs(meas - target[at][:, ARM_COLUMNS])
+                e = np.abs(meas - target[held][:, ARM_COLUMNS])
                 entry["measured_error_max_rad"] = float(e.max())
                 entry["measured_error_mean_rad"] = float(e.mean())
         else:
