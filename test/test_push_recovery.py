@@ -20,9 +20,11 @@ import soak  # noqa: E402
 QUIET = (lambda *a: None)
 #: The push [N s] over 0.1 s on base_link towards the swing foot's side, 0.35 s into a
 #: single support: bench/push.py's table (docs/push_table.json, phases 0.25-0.375 sideways)
-#: has the open-loop robot surviving 8-9 N s there and the balanced one 13-14 N s; over DDS
-#: the balanced robot fell once at 12 N s in four clean runs, so the push sits in between.
-IMPULSE = 11.0
+#: has the open-loop robot surviving 7-9 N s there and the balanced one 13-14 N s; over DDS,
+#: where the push lands a varying time later in the step, the balanced robot fell once at
+#: 12 N s in four clean runs, once at 11 N s in six and once at 10 N s in two side-by-side
+#: runs: the push sits at 10, and the test is not reliable yet (README).
+IMPULSE = 10.0
 PUSH_DURATION = 0.1
 INTO_SINGLE_SUPPORT = 0.35
 #: Walk this long [s of script time] before looking for the single support to push in.
