@@ -34,6 +34,16 @@ def test_the_makefile_lists_these_packages():
     assert set(line.split(":=")[1].split()) == set(PACKAGES)
 
 
+def test_pytest_collects_every_package_test_folder():
+    import configparser
+
+    ini = configparser.ConfigParser()
+    ini.read(os.path.join(ROOT, "pytest.ini"))
+    paths = set(ini["pytest"]["testpaths"].split())
+    folders = {f"{p}/test" for p in PACKAGES if os.path.isdir(os.path.join(ROOT, p, "test"))}
+    assert folders - paths == set(), "package tests that `make test` never runs"
+
+
 @pytest.mark.parametrize("package", PACKAGES)
 def test_core_modules_import_without_rclpy(package):
     modules = core_modules(package)
