@@ -11,8 +11,8 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PACKAGES = ("h7_description", "online_balancer", "footprint_planner", "pattern_generator",
-            "trajectory_manager", "h7_sim_bridge", "h7_viewer")
+PACKAGES = ("walking_common", "h7_description", "online_balancer", "footprint_planner",
+            "pattern_generator", "trajectory_manager", "h7_sim_bridge", "h7_viewer")
 ROS_SIDE = {"node", "node_util", "walking_demo"}
 ROS_MODULES = ("rclpy", "rosidl_runtime_py", "rosidl_parser")
 

@@ -7,6 +7,7 @@
   <maintainer email="h7-walking@example.com">H7 walking maintainers</maintainer>
   <license>BSD-3-Clause</license>
 
+  <exec_depend>walking_common</exec_depend>
   <exec_depend>h7_description</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

@@ -11,7 +11,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Joy
 from std_msgs.msg import Float64, String
 
-from .node_util import ParameterGroups, ThrottledLogger, spin_node
+from walking_common.node_util import run_node
+
+from .node_util import ParameterGroups, ThrottledLogger
 from .teleop_joy import JoyLimits, JoyMapping, JoyTeleop
 
 NODE_NAME = "joy_teleop"
@@ -97,7 +99,8 @@ class JoyTeleopNode(Node):
 
 
 def main(args=None):
-    return spin_node(JoyTeleopNode, args, "joy_teleop.yaml")
+    return run_node(JoyTeleopNode, args, name=NODE_NAME,
+                    params=("footprint_planner", "joy_teleop.yaml"))
 
 
 if __name__ == "__main__":

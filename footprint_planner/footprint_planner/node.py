@@ -13,12 +13,14 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64
 
+from walking_common.node_util import run_node
+
 from .command import Command
 from .config import PLANNER_GROUPS
 from .errors import FootprintPlannerError
 from .footprint import Footprint, FootPose, Stance
 from .node_util import (ParameterGroups, ThrottledLogger, quaternion_from_yaw,
-                        seconds_to_stamp, spin_node, stamp_to_seconds, yaw_from_quaternion)
+                        seconds_to_stamp, stamp_to_seconds, yaw_from_quaternion)
 from .planner import FootprintPlanner
 
 NODE_NAME = "footprint_planner_node"
@@ -154,7 +156,8 @@ class FootprintPlannerNode(Node):
 
 
 def main(args=None):
-    return spin_node(FootprintPlannerNode, args, "footprint_planner.yaml")
+    return run_node(FootprintPlannerNode, args, name=NODE_NAME,
+                    params=("footprint_planner", "footprint_planner.yaml"))
 
 
 if __name__ == "__main__":

@@ -1,16 +1,10 @@
-"""Helpers shared by the package's rclpy nodes (message conversion, throttled logs, main)."""
+"""Helpers shared by the package's rclpy nodes (message conversion, throttled logs)."""
 
 import math
-import os
-import sys
 import time
 
-import rclpy
 from builtin_interfaces.msg import Time
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException
 
-from .config import config_path
 from .throttle import LogThrottle, message_kind
 
 
@@ -48,37 +42,6 @@ class ThrottledLogger:
         if emit:
             extra = f" ({dropped} similar suppressed)" if dropped else ""
             self.logger.warning(message + extra)
-
-
-def with_default_params(args, config_name):
-    """argv with ``--ros-args --params-file <config/config_name>`` in front of the user's ROS
-    arguments, so the package YAML gives the defaults and the command line overrides them."""
-    argv = list(sys.argv if args is None else args)
-    path = config_path(config_name)
-    if path is None or not os.path.isfile(path):
-        return argv
-    return argv[:1] + ["--ros-args", "--params-file", path, "--"] + argv[1:]
-
-
-def spin_node(node_factory, args, config_name):
-    """Init rclpy (with the package YAML), spin the node, exit cleanly on Ctrl-C / SIGTERM."""
-    rclpy.init(args=with_default_params(args, config_name))
-    node = None
-    try:
-        node = node_factory()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RCLError:
-        # A timer that publishes while Ctrl-C / SIGTERM invalidates the context: that is the
-        # shutdown, not an error. With the context still valid it is a real one.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
 
 
 class ParameterGroups:

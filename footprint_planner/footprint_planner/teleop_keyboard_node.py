@@ -16,7 +16,9 @@ from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from .node_util import ParameterGroups, ThrottledLogger, spin_node
+from walking_common.node_util import run_node
+
+from .node_util import ParameterGroups, ThrottledLogger
 from .teleop_keys import KeyboardSettings, KeyboardTeleop
 
 NODE_NAME = "teleop_keyboard"
@@ -126,7 +128,8 @@ class TeleopKeyboardNode(Node):
 
 
 def main(args=None):
-    return spin_node(TeleopKeyboardNode, args, "teleop_keyboard.yaml")
+    return run_node(TeleopKeyboardNode, args, name=NODE_NAME,
+                    params=("footprint_planner", "teleop_keyboard.yaml"))
 
 
 if __name__ == "__main__":

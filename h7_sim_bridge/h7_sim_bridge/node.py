@@ -18,16 +18,16 @@ import time
 from dataclasses import fields, replace
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
+from walking_common.node_util import run_node
 
 import h7_description as hd
 
@@ -531,32 +531,23 @@ def _matrix(q):
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SimBridgeNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        signal.signal(signal.SIGTERM, lambda *_: node.request_stop())
-        node.spin_loop(executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except SimBridgeError as e:
-        # A bad start-up parameter (InvalidConfig, bad mode): one clear line, exit code 1.
-        print(f"{NODE_NAME}: {e}", file=sys.stderr)
-        return 1
-    except Exception:  # noqa: BLE001 - a publish racing the Ctrl-C shutdown is not an error
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            print(f"{NODE_NAME}: stopping at sim time {node._backend.time:.3f} s, real-time "
-                  f"factor {node.real_time_factor():.3f}", file=sys.stderr)
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+def _spin(node):
+    """The bridge's own loop (lockstep or real time); SIGTERM asks it to stop after a tick."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    signal.signal(signal.SIGTERM, lambda *_: node.request_stop())
+    node.spin_loop(executor)
 
+
+def _report_stop(node):
+    print(f"{NODE_NAME}: stopping at sim time {node._backend.time:.3f} s, real-time "
+          f"factor {node.real_time_factor():.3f}", file=sys.stderr)
+
+
+def main(args=None):
+    """A bad start-up parameter (InvalidConfig, bad mode) is one clear line, exit code 1."""
+    return run_node(SimBridgeNode, args, name=NODE_NAME, spin=_spin, close=_report_stop,
+                    startup_errors=(SimBridgeError,))
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -11,9 +11,8 @@ holds the last segment until it is stopped (SIGINT).
 import json
 import sys
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.utilities import remove_ros_args
+from walking_common.node_util import run_node
 
 from .walking_demo import Monitor, Segment
 
@@ -33,21 +32,13 @@ def save_scenario(scenario, path):
 
 def main(argv=None):
     argv = sys.argv if argv is None else argv
-    rclpy.init(args=argv)
     args = remove_ros_args(argv)[1:]
     if len(args) != 1:
         print(__doc__, file=sys.stderr)
         return 2
-    node = Monitor(load_scenario(args[0]), teleop=True, observe=False, name="teleop")
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
+    scenario = load_scenario(args[0])
+    return run_node(lambda: Monitor(scenario, teleop=True, observe=False, name="teleop"),
+                    argv, name="teleop")
 
 if __name__ == "__main__":
     sys.exit(main())

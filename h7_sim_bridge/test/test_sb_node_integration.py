@@ -146,5 +146,5 @@ def test_bad_start_parameter_is_one_clear_line_and_exit_code_1(param):
     assert out.returncode == 1, out.stderr[-2000:]
     assert "Traceback" not in out.stderr, out.stderr[-2000:]
     name = param.split(":=")[0].split(".")[-1]
-    assert any(line.startswith("h7_sim_bridge: ") and name.split("_")[-1] in line
+    assert any(line.startswith("[h7_sim_bridge] cannot start: ") and name.split("_")[-1] in line
                for line in out.stderr.splitlines()), out.stderr[-2000:]

@@ -21,12 +21,11 @@ Run: ``python -m h7_viewer.foxglove_node --ros-args --params-file h7_viewer/conf
 import sys
 
 import foxglove
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from walking_common.node_util import run_node
 
 from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
@@ -185,23 +184,8 @@ class FoxgloveServerNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = FoxgloveServerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (RecorderError, OSError, RuntimeError) as e:
-        print(f"[{NODE_NAME}] cannot start: {e}", file=sys.stderr, flush=True)
-        return 1
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
+    return run_node(FoxgloveServerNode, args, name=NODE_NAME, close=FoxgloveServerNode.close,
+                    startup_errors=(RecorderError, OSError, RuntimeError))
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -13,14 +13,13 @@ Run: ``python -m h7_viewer.meshcat_node --ros-args --params-file h7_viewer/confi
 import os
 import sys
 
-import rclpy
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
+from walking_common.node_util import run_node
 
 from trajectory_manager import scene as scene_mod
 
@@ -98,24 +97,8 @@ class MeshcatViewNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = MeshcatViewNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (ValueError, OSError, RuntimeError) as e:
-        print(f"[{NODE_NAME}] cannot start: {e}", file=sys.stderr, flush=True)
-        code = 1
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
-
+    return run_node(MeshcatViewNode, args, name=NODE_NAME, close=MeshcatViewNode.close,
+                    startup_errors=(ValueError, OSError, RuntimeError))
 
 if __name__ == "__main__":
     sys.exit(main())

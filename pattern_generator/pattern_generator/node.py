@@ -13,7 +13,6 @@ from collections import OrderedDict
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PoseStamped, Vector3
@@ -21,11 +20,11 @@ from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
 from sensor_msgs.msg import JointState
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from walking_common.node_util import run_node
 
 import h7_description as h7
 
@@ -772,35 +771,9 @@ class PatternGeneratorNode(Node):
 
 
 def main(args=None):
-    import os
-    import sys
-
-    argv = list(sys.argv if args is None else args)
-    config = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                          "config", "pattern_generator.yaml")
-    if not os.path.isfile(config):
-        try:
-            from ament_index_python.packages import get_package_share_directory
-
-            config = os.path.join(get_package_share_directory("pattern_generator"), "config",
-                                  "pattern_generator.yaml")
-        except Exception:  # noqa: BLE001 - no installed share: run on code defaults
-            config = None
-    if config and os.path.isfile(config):
-        argv = argv[:1] + ["--ros-args", "--params-file", config, "--"] + argv[1:]
-    rclpy.init(args=argv)
-    node = None
-    try:
-        node = PatternGeneratorNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
-
+    """Init with config/pattern_generator.yaml as the defaults, spin, shut down cleanly."""
+    return run_node(PatternGeneratorNode, args, name="pattern_generator",
+                    params=("pattern_generator", "pattern_generator.yaml"))
 
 if __name__ == "__main__":
     raise SystemExit(main())

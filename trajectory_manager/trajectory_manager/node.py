@@ -14,10 +14,10 @@ import array
 import collections
 import dataclasses
 import math
+import sys
 import time
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
@@ -25,13 +25,13 @@ from h7_description import JOINT_NAMES, urdf_path
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from walking_common.node_util import run_node
 
 from .acceptance import Reason
 from .errors import InvalidParameter, MalformedTrajectory, TrajectoryManagerError
@@ -698,17 +698,8 @@ def _status(name, level, message, values):
 
 
 def main(args=None):
-    """Init, spin until Ctrl-C / SIGTERM, shut down cleanly."""
-    rclpy.init(args=args)  # installs SIGINT and SIGTERM handlers that shut the context down
-    node = TrajectoryManagerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-
+    """Init, spin until Ctrl-C / SIGTERM, shut down cleanly (exit code 0)."""
+    return run_node(TrajectoryManagerNode, args, name="trajectory_manager")
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

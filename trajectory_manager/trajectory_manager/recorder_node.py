@@ -26,15 +26,14 @@ import datetime
 import importlib
 import sys
 
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 from rclpy.serialization import deserialize_message
 from rcl_interfaces.msg import SetParametersResult
+from walking_common.node_util import run_node
 
 from . import mcap_schema
 from . import scene as scene_mod
@@ -289,19 +288,8 @@ class RecorderNode(Node):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = RecorderNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.close()  # before anything else can fail: the footer is what matters
-            node.destroy_node()
-        rclpy.try_shutdown()
-
+    """Record until Ctrl-C / SIGTERM; the MCAP footer is written however the node ends."""
+    return run_node(RecorderNode, args, name="recorder", close=RecorderNode.close)
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Node plumbing shared by the walking packages (``node_util.run_node``, ``config_files``)."""

@@ -1,0 +1,61 @@
+"""One ``main()`` for every node of the walking packages.
+
+``run_node`` initialises rclpy (optionally with the package's YAML as parameter defaults),
+builds the node, spins it and always shuts down cleanly:
+
+- Ctrl-C and SIGTERM (rclpy's signal handlers shut the context down) end it with exit code 0;
+- an exception while the context is already shut down is the shutdown racing a timer or a
+  publish (an RCLError "context is invalid", an invalid handle), also exit code 0;
+- an error of a type the node names (a bad parameter, a port in use) is one line on stderr
+  and exit code 1;
+- any other exception while the context is valid is a real error and propagates.
+
+``close(node)`` runs before ``destroy_node``, also on errors: a recorder writes its MCAP
+footer there, so a bag stays readable however the node ends.
+"""
+
+import sys
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+
+from .config_files import with_params_file
+
+
+def run_node(make_node, args=None, *, name, params=None, spin=None, close=None,
+             startup_errors=()):
+    """Run one node until shutdown; returns the process exit code (0 or 1).
+
+    ``make_node()`` builds the node after ``rclpy.init``; ``params`` is ``(package, file)`` of
+    the YAML given as ``--params-file`` before the user's arguments (None: none);
+    ``spin(node)`` replaces ``rclpy.spin``; ``close(node)`` runs before ``destroy_node``;
+    ``startup_errors`` are the exception types reported as one line, ``[name] cannot start:
+    ...`` (or ``stopped: ...`` once the node runs), with exit code 1.
+    """
+    argv = list(sys.argv if args is None else args)
+    if params is not None:
+        argv = with_params_file(argv, *params)
+    rclpy.init(args=argv)
+    node = None
+    code = 0
+    try:
+        node = make_node()
+        (spin or rclpy.spin)(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except tuple(startup_errors) as e:
+        what = "cannot start" if node is None else "stopped"
+        print(f"[{name}] {what}: {e}", file=sys.stderr, flush=True)
+        code = 1
+    except Exception:  # noqa: BLE001 - judged by whether the context is still valid
+        if rclpy.ok():
+            raise
+    finally:
+        try:
+            if node is not None:
+                if close is not None:
+                    close(node)
+                node.destroy_node()
+        finally:
+            rclpy.try_shutdown()
+    return code
