@@ -180,10 +180,17 @@ def _short_walk(tmp_path):
     assert summary["yaw_rad"] > math.radians(20)
     # The command followed: the end within 15 % of the displacement of the /cmd_vel sequence
     # integrated after the planner's rate limits (walking_demo.command_following_summary).
+    # An update lost on the link (late or missing, allowed below) ends the executing
+    # trajectory in its stopping step: the robot stands for about a cycle plus the stop's
+    # rest while the reference walks on, at most at the scenario's fastest speed.
     following = summary["command_following"]
-    assert abs(walked / following["reference_displacement_m"] - 1.0) <= 0.15, (walked,
-                                                                              following)
-    assert following["end_error_ratio"] <= 0.15, following
+    dropped = sum(summary["updates_rejected"].values())
+    fastest = max(math.hypot(seg.vx, seg.vy) for seg in SHORT_SCENARIO)
+    allowed = 0.15 + dropped * fastest * (CYCLE + STOP_REST) / following[
+        "reference_displacement_m"]
+    assert abs(walked / following["reference_displacement_m"] - 1.0) <= allowed, (
+        walked, following, summary["updates_rejected"])
+    assert following["end_error_ratio"] <= allowed, (following, summary["updates_rejected"])
     assert summary["displacement_error_ratio"] <= 0.15
     # Updates accepted every step; whatever was dropped is listed above and is a delivery
     # loss (late or missing), never a refusal.
