@@ -297,10 +297,15 @@ class SimBridgeNode(Node):
                                     throttle_duration_sec=LOG_THROTTLE_S)
 
     def _on_wrench(self, msg):
+        """A push from receipt, or from ``header.stamp`` [s, sim] when that lies ahead: a
+        client that wants a push at a phase of the gait schedules it in sim time, so the
+        delivery delay does not move it."""
         f, t = msg.wrench.force, msg.wrench.torque
         link = msg.header.frame_id or hd.BASE_LINK
+        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
         try:
-            push = self._backend.apply_push(link, (f.x, f.y, f.z), (t.x, t.y, t.z))
+            push = self._backend.apply_push(link, (f.x, f.y, f.z), (t.x, t.y, t.z),
+                                            start=stamp if stamp > 0.0 else None)
         except (InvalidDisturbance, UnknownLink) as e:
             self.stats["pushes_rejected"] += 1
             self.get_logger().error(f"/sim/external_wrench rejected: {e}",
@@ -308,7 +313,8 @@ class SimBridgeNode(Node):
             return
         self.stats["pushes"] += 1
         self.get_logger().info(f"push on {link}: {push.impulse:.2f} N s over "
-                               f"{push.duration:.3f} s at {self._backend.time:.3f} s")
+                               f"{push.duration:.3f} s from {push.start:.3f} s (received at "
+                               f"{self._backend.time:.3f} s)")
 
     # ------------------------------------------------------------------ loop
     def can_step(self):

@@ -458,17 +458,19 @@ class PyBulletBackend(SimBackend):
         None (the balancer then regulates about the referenced CoM's ground projection)."""
         self._zmp_in_base = None if zmp_in_base is None else np.asarray(zmp_in_base, float)
 
-    def apply_push(self, link, force, torque=(0.0, 0.0, 0.0), duration=None):
+    def apply_push(self, link, force, torque=(0.0, 0.0, 0.0), duration=None, start=None):
         """Push ``link`` with ``force`` [N] and ``torque`` [N m] in odom at its centre of mass
-        from now for ``duration`` [s] (default ``config.push_duration``). Raises UnknownLink
-        or disturbance.InvalidDisturbance; nothing is applied then."""
+        for ``duration`` [s] (default ``config.push_duration``), from sim time ``start`` [s]
+        or now if that is None or already past. Raises UnknownLink or
+        disturbance.InvalidDisturbance; nothing is applied then."""
         self._check_open()
         if link not in self._link_index:
             raise UnknownLink(f"push link {link!r} is not a link of the H7")
         d = self.config.push_duration if duration is None else float(duration)
-        push = make_push(link, force, torque, self.time, d)
+        begin = self.time if start is None or not start > self.time else float(start)
+        push = make_push(link, force, torque, begin, d)
         self._pushes.add(push)
-        _log.info("push of %.2f N s on %s at %.3f s", push.impulse, link, self.time)
+        _log.info("push of %.2f N s on %s at %.3f s", push.impulse, link, push.start)
         return push
 
     def save_state(self):

@@ -47,3 +47,26 @@ def test_a_push_moves_the_robot_and_an_unknown_link_is_refused():
         assert not b._pushes
     finally:
         b.close()
+
+
+def test_a_push_scheduled_ahead_starts_at_its_sim_time_and_a_past_one_starts_now():
+    b = PyBulletBackend(SimConfig(balancer=BalancerGains(enabled=False)))
+    try:
+        b.reset()
+        b.step(200)
+        now = b.time
+        ahead = b.apply_push("base_link", (0.0, 80.0, 0.0), duration=0.1, start=now + 0.3)
+        assert ahead.start == pytest.approx(now + 0.3)
+        vy = []
+        for _ in range(120):     # 0.6 s
+            b.step(5)
+            vy.append((b.time, b.observe().base_linear_velocity[1]))
+        before = max(abs(v) for t, v in vy if t < now + 0.3 - 1e-9)
+        after = max(abs(v) for t, v in vy if t > now + 0.3)
+        # Before the scheduled start the robot only settles on its feet (about 1 mm/s); the
+        # push moves it ten times faster after it.
+        assert after > 0.01 and before < 0.1 * after, (before, after)
+        late = b.apply_push("base_link", (0.0, 10.0, 0.0), duration=0.1, start=now)
+        assert late.start == pytest.approx(b.time)
+    finally:
+        b.close()
