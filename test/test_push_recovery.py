@@ -18,15 +18,16 @@ sys.path.insert(0, BENCH)
 import soak  # noqa: E402
 
 QUIET = (lambda *a: None)
-#: The push [N s] over 0.1 s on base_link towards the swing foot's side, 0.35 s into a
+#: The push [N s] over 0.1 s on base_link towards the swing foot's side, 0.35 s into its
 #: single support: bench/push.py's table (docs/push_table.json, phases 0.25-0.375 sideways)
-#: has the open-loop robot surviving 7-9 N s there and the balanced one 13-14 N s; over DDS,
-#: where the push lands a varying time later in the step, the balanced robot fell once at
-#: 12 N s in four clean runs, once at 11 N s in six and once at 10 N s in two side-by-side
-#: runs: the push sits at 10, and the test is not reliable yet (README).
+#: has the open-loop robot surviving 7-9 N s there and the balanced one 13-14 N s. Scheduled
+#: by sim time over DDS, the balanced robot survived 10 (three runs, tilt at most 2.1 deg), 12
+#: and 13 N s (twice), and the open-loop one fell at 9 and 10 N s (twice) (README).
 IMPULSE = 10.0
 PUSH_DURATION = 0.1
 INTO_SINGLE_SUPPORT = 0.35
+#: The push is in this foot's swing, towards its side (one gait phase every run).
+PUSHED_SWING_FOOT = "l"
 #: Walk this long [s of script time] before looking for the single support to push in.
 PUSH_AFTER = 5.0
 SCENARIO = (Segment(1.0, label="stand"), Segment(9.0, 0.15, label="forward"),
@@ -34,13 +35,16 @@ SCENARIO = (Segment(1.0, label="stand"), Segment(9.0, 0.15, label="forward"),
 
 
 class PushInSingleSupport:
-    """Hook: at the first liftoff after PUSH_AFTER, push INTO_SINGLE_SUPPORT later towards
-    the lifted foot's side. Records when and which way."""
+    """Hook: at the first liftoff of PUSHED_SWING_FOOT after PUSH_AFTER, push
+    INTO_SINGLE_SUPPORT later towards its side. The liftoff is the stamp [s, sim] of the first unloaded sole
+    wrench, and the push is scheduled in sim time by its header stamp, so neither the wrench
+    messages' nor the push's delivery delay moves it within the step. Records when and which
+    way."""
 
     def __init__(self):
         self.pub = None
-        self.liftoff = None
         self.pushed = None
+        self.looking_since = None
         self.requests = []
 
     def __call__(self, system):
@@ -51,19 +55,25 @@ class PushInSingleSupport:
                                     lambda m: self.requests.append(mon.now), 10)
         if self.pushed is not None or mon.t0 is None or system.script_time < PUSH_AFTER:
             return
-        if self.liftoff is None:
-            for side, other in (("l", "r"), ("r", "l")):
-                a, b = mon.contacts[side], mon.contacts[other]
-                if a and b and a[-1][1] < 1.0 and b[-1][1] > 200.0:
-                    self.liftoff = (mon.now, side)
-            return
-        t, side = self.liftoff
-        if mon.now >= t + INTO_SINGLE_SUPPORT:
-            msg = WrenchStamped()
-            msg.header.frame_id = "base_link"
-            msg.wrench.force.y = (1.0 if side == "l" else -1.0) * IMPULSE / PUSH_DURATION
-            self.pub.publish(msg)
-            self.pushed = (mon.now, side)
+        if self.looking_since is None:
+            self.looking_since = mon.now
+        for side, other in ((PUSHED_SWING_FOOT, "r" if PUSHED_SWING_FOOT == "l" else "l"),):
+            a, b = mon.contacts[side], mon.contacts[other]
+            if a and b and a[-1][1] < 1.0 and b[-1][1] > 200.0:
+                k = len(a) - 1
+                while k > 0 and a[k - 1][1] < 1.0:
+                    k -= 1
+                if a[k][0] < self.looking_since:
+                    continue     # lifted before we looked: its push time may be past
+                start = a[k][0] + INTO_SINGLE_SUPPORT
+                msg = WrenchStamped()
+                msg.header.frame_id = "base_link"
+                msg.header.stamp.sec = int(start)
+                msg.header.stamp.nanosec = int(round((start - int(start)) * 1e9))
+                msg.wrench.force.y = (1.0 if side == "l" else -1.0) * IMPULSE / PUSH_DURATION
+                self.pub.publish(msg)
+                self.pushed = (start, side, mon.now)
+                return
 
 
 def _run(tmp_path, feedback):
@@ -74,6 +84,9 @@ def _run(tmp_path, feedback):
         assert system.spin(hook=hook, stop_on_fall=False, wall_timeout=900.0)
         summary = system.summary()
     assert hook.pushed is not None, "no single support found to push in"
+    start, _, sent = hook.pushed
+    # Sent (sim time of the monitor's clock) before the push was due: it starts on schedule.
+    assert sent < start, hook.pushed
     return summary, hook, system
 
 
