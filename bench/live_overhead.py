@@ -1,11 +1,14 @@
 """What the live Foxglove server costs the simulation: the demo's real-time factor without and
 with ``--live`` and a client subscribed to everything it serves.
 
-    .venv/bin/python bench/live_overhead.py [--pairs 2] [--out out/bench/live_overhead]
+    .venv/bin/python bench/live_overhead.py [--pairs 2] [--no-record] [--out out/bench/live_overhead]
 
 Runs the short demo (lockstep: the simulation is as fast as the machine lets the whole system
-run) alternately without and with the server, ``--pairs`` times each (alternating, so that a
-change of the machine's load hits both alike), and prints the real-time factors, their
+run) alternately without and with the server, ``--pairs`` times each. By default both record
+the bag, as ``make demo`` does, and ``--live`` then serves from the recorder's process
+(h7_viewer.live_recorder_node); with ``--no-record`` neither records and ``--live`` starts the
+server node (h7_viewer.foxglove_node). The runs alternate, so that a change of the machine's
+load hits both alike. It prints the real-time factors, their
 medians and the slowdown ``1 - rtf_live / rtf_off`` as the last line (JSON). With ``--live``
 a Foxglove WebSocket client (h7_viewer.ws_client) subscribes to every advertised channel, as
 the app with a 3D panel and plots would, and reads (without decoding: the app's work is not
@@ -86,9 +89,10 @@ def _sample_cpu(proc, cpu):
         time.sleep(0.5)
 
 
-def run_once(live, out_dir):
-    cmd = [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--no-record",
-           "--out", out_dir]
+def run_once(live, out_dir, record=True):
+    cmd = [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--out", out_dir]
+    if not record:
+        cmd.append("--no-record")
     port = _free_port() if live else None
     if live:
         cmd += ["--live", str(port)]
@@ -110,8 +114,10 @@ def run_once(live, out_dir):
         summary = json.load(f)
     total = sum(c for _, c in cpu.values())
     server = sum(c for n, c in cpu.values() if "foxglove_node" in n)
-    return {"live": live, "rtf": summary.get("real_time_factor"), "fell": summary.get("fell"),
-            "sim_s": summary.get("sim_time_s"), "cpu_s_total": total, "cpu_s_server": server,
+    recorder = sum(c for n, c in cpu.values() if "recorder_node" in n)
+    return {"live": live, "record": record, "rtf": summary.get("real_time_factor"),
+            "fell": summary.get("fell"), "sim_s": summary.get("sim_time_s"),
+            "cpu_s_total": total, "cpu_s_server": server, "cpu_s_recorder": recorder,
             "server_cpu_share": server / total if total else None,
             "load_before": load0, "load_after": os.getloadavg()[0],
             "messages_received": sum(counts.values()), "topics_received": len(counts)}
@@ -120,13 +126,16 @@ def run_once(live, out_dir):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pairs", type=int, default=2)
+    parser.add_argument("--no-record", action="store_true",
+                        help="no bag in either run; --live is then the server node")
     parser.add_argument("--out", default="out/bench/live_overhead")
     args = parser.parse_args(argv)
     os.makedirs(args.out, exist_ok=True)
     runs = []
     for k in range(args.pairs):
         for live in ((False, True) if k % 2 == 0 else (True, False)):
-            r = run_once(live, os.path.join(args.out, f"run{len(runs)}_{'live' if live else 'off'}"))
+            r = run_once(live, os.path.join(args.out, f"run{len(runs)}_{'live' if live else 'off'}"),
+                         record=not args.no_record)
             runs.append(r)
             print(json.dumps(r), file=sys.stderr, flush=True)
     off = [r["rtf"] for r in runs if not r["live"]]
@@ -137,10 +146,14 @@ def main(argv=None):
         live_r, off_r = (a, b) if a["live"] else (b, a)
         pair_ratios.append(live_r["rtf"] / off_r["rtf"])
     shares = [r["server_cpu_share"] for r in runs if r["live"]]
+    # With a bag the server lives in the recorder: its cost is the recorder's extra CPU time.
+    rec_off = [r["cpu_s_recorder"] for r in runs if not r["live"]]
+    rec_on = [r["cpu_s_recorder"] for r in runs if r["live"]]
     out = {"server_cpu_share_of_the_run": shares, "rtf_off": off, "rtf_live": on, "rtf_off_median": statistics.median(off),
            "rtf_live_median": statistics.median(on),
            "slowdown_median": 1.0 - statistics.median(on) / statistics.median(off),
-           "live_over_off_per_pair": pair_ratios, "cpus": os.cpu_count(), "runs": runs}
+           "live_over_off_per_pair": pair_ratios,
+           "recorder_cpu_s_off": rec_off, "recorder_cpu_s_live": rec_on, "cpus": os.cpu_count(), "runs": runs}
     print(json.dumps(out))
     return 0
 

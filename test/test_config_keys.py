@@ -41,6 +41,10 @@ NODES = {
         ("h7_viewer.foxglove_node", "FoxgloveServerNode", {"port": 0}),
     ("h7_viewer", "meshcat_view.yaml"):
         ("h7_viewer.meshcat_node", "MeshcatViewNode", {}),
+    # The recorder with the live server: this file documents its live.* parameters, the rest
+    # are the recorder's (trajectory_manager/config/recorder.yaml, checked above).
+    ("h7_viewer", "live_recorder.yaml"):
+        ("h7_viewer.live_recorder_node", "LiveRecorderNode", None, "live."),
 }
 #: Declared by rclpy itself on every node.
 IMPLICIT = {"use_sim_time", "start_type_description_service"}
@@ -84,7 +88,8 @@ def context():
 
 @pytest.mark.parametrize("pkg,name,path", node_configs(), ids=lambda v: str(v))
 def test_config_keys_and_defaults_match_the_node(pkg, name, path, context, tmp_path):
-    module, cls_name, overrides = NODES[(pkg, name)]
+    module, cls_name, overrides, *only = NODES[(pkg, name)]
+    prefix = only[0] if only else ""
     cls = getattr(importlib.import_module(module), cls_name)
     with open(path) as f:
         data = yaml.safe_load(f)
@@ -95,20 +100,24 @@ def test_config_keys_and_defaults_match_the_node(pkg, name, path, context, tmp_p
     if overrides is None:   # the recorder opens its output file at start-up
         kwargs["parameter_overrides"] = [
             Parameter("output", value=str(tmp_path / "probe.mcap"))]
+        if prefix == "live.":   # and the live recorder binds its port: any free one here
+            kwargs["parameter_overrides"].append(Parameter("live.port", value=0))
     elif overrides:
         kwargs["parameter_overrides"] = [Parameter(k, value=v) for k, v in overrides.items()]
     node = cls(**kwargs)
     try:
         assert node.get_name() == key, f"{name} is keyed {key!r}, the node is {node.get_name()!r}"
-        declared = set(node._parameters) - IMPLICIT
+        declared = {p for p in node._parameters if p.startswith(prefix)} - IMPLICIT
         in_file = set(params) - IMPLICIT
         assert in_file - declared == set(), f"{name}: not parameters of {key}"
         assert declared - in_file == set(), f"{name}: parameters of {key} not documented"
-        skip = {"output"} if overrides is None else set(overrides)
+        skip = ({"output", "live.port"} if overrides is None else set(overrides))
         wrong = {p: (params[p], node.get_parameter(p).value) for p in in_file - skip
                  if not _same(params[p], node.get_parameter(p).value)}
         assert wrong == {}, f"{name}: file value != code default: {wrong}"
     finally:
+        if hasattr(node, "close"):
+            node.close()
         node.destroy_node()
 
 

@@ -17,8 +17,8 @@ plots into the output folder. Variants (scripts):
 - ``bottle``: walking while the right arm swings a 1 kg bottle at 1 Hz (Figure 10).
 
 ``--video`` also writes ``walk.gif``: the recorded walk replayed kinematically (bag_video).
-``--live`` serves the run to the Foxglove app on ``ws://127.0.0.1:8765`` (h7_viewer's Foxglove
-server), ``--view`` shows it in a browser (h7_viewer's meshcat view; its address is printed and
+``--live`` serves the run to the Foxglove app on ``ws://127.0.0.1:8765`` (h7_viewer's recorder
+with the Foxglove server in its process; with ``--no-record``, h7_viewer's server node), ``--view`` shows it in a browser (h7_viewer's meshcat view; its address is printed and
 written to ``view_url.txt``). On a terminal one progress line shows how far the run is.
 """
 
@@ -789,9 +789,20 @@ def sim_params(feedback="sole", model_error="none", seed=0):
     return {"h7_sim_bridge": params}
 
 
+def recorder_spec(bag, live_port=None):
+    """The recorder writing ``bag``; with ``live_port``, h7_viewer's recorder that also serves
+    the Foxglove WebSocket protocol on it (one process takes every message once)."""
+    if live_port is None:
+        return NodeSpec("recorder", "trajectory_manager.recorder_node", "trajectory_manager",
+                        "recorder.yaml", {"output": os.path.abspath(bag)})
+    return NodeSpec("recorder", "h7_viewer.live_recorder_node", "trajectory_manager",
+                    "recorder.yaml", {"output": os.path.abspath(bag),
+                                      "live.port": int(live_port)})
+
+
 def viewer_specs(live_port=None, view=False, out_dir="."):
-    """The h7_viewer nodes: the Foxglove server on ``live_port`` (None: none), the meshcat
-    view (its URL into ``out_dir/view_url.txt``)."""
+    """The h7_viewer nodes: the Foxglove server on ``live_port`` (None: none, or served by
+    the recorder: recorder_spec), the meshcat view (its URL into ``out_dir/view_url.txt``)."""
     specs = []
     if live_port is not None:
         specs.append(NodeSpec("foxglove_server", "h7_viewer.foxglove_node", "h7_viewer",
@@ -829,10 +840,8 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
     if record:
         if os.path.exists(bag):
             os.remove(bag)
-        specs.append(NodeSpec("recorder", "trajectory_manager.recorder_node",
-                              "trajectory_manager", "recorder.yaml",
-                              {"output": os.path.abspath(bag)}))
-    specs += viewer_specs(live_port, view, out_dir)
+        specs.append(recorder_spec(bag, live_port))
+    specs += viewer_specs(None if record else live_port, view, out_dir)
     duration = sum(s.duration for s in scenario)
     progress = progress if progress is not None else ProgressLine("demo", duration)
     group = NodeGroup(specs, domain, os.path.join(out_dir, "logs"))

@@ -20,7 +20,6 @@ Run: ``python -m h7_viewer.foxglove_node --ros-args --params-file h7_viewer/conf
 
 import sys
 
-import foxglove
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -33,21 +32,12 @@ from trajectory_manager.recorder import RecorderConfig, encoder_for, select_topi
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.recorder_node import message_class
 
-from .live import LatchedCache, LiveConfig, MessageClock, RateLimit, channel_schema
+from .live import LiveConfig, MessageClock
+from .live_server import LiveServer
 
 NODE_NAME = "foxglove_server"
 LOG_THROTTLE_S = 5.0
 _DEFAULTS = LiveConfig()
-
-
-class _Listener(foxglove.websocket.ServerListener):
-    """Called on the server's thread: only records what to do on the node's."""
-
-    def __init__(self, latched):
-        self.latched = latched
-
-    def on_subscribe(self, client, channel):
-        self.latched.subscribed(channel.topic)
 
 
 class FoxgloveServerNode(Node):
@@ -79,41 +69,27 @@ class FoxgloveServerNode(Node):
                 tf_period=float(g("tf_period").value),
                 marker_period=float(g("marker_period").value),
                 contact_force=float(g("contact_force").value)))
-        self._latched = LatchedCache(scene_mod.LATCHED_TOPICS)
-        self.server = foxglove.start_server(
-            name="h7_viewer", host=self.config.host, port=self.config.port,
-            server_listener=_Listener(self._latched))
-        self._channels = {}      # topic -> foxglove.Channel
+        self.live = LiveServer(self.config)
         self._types = {}         # topic -> type name
         self._classes = {}       # scene input topic -> message class
         self._subscriptions_by_topic = {}
         self._skipped = set()
         self._encoders = {}
-        self._throttle = RateLimit(self.config.max_rate)
         self._message_clock = MessageClock()
         self.scene = None
         if self.config.scene:
             self.scene = scene_mod.h7_scene(self.config.scene_params)
             for topic, type_name in scene_mod.DERIVED_TOPICS.items():
-                self._channel(topic, type_name)
                 self._encoders[topic] = (scene_mod.encode_tf if type_name == scene_mod.TF_TYPE
                                          else encoder_for(type_name))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.config.discovery_period, self._discover, clock=steady)
         self.create_timer(self.config.latch_period, self._send_latched, clock=steady)
         self.get_logger().info(
-            f"Foxglove WebSocket server on ws://{self.config.host}:{self.server.port} "
+            f"Foxglove WebSocket server on ws://{self.config.host}:{self.live.port} "
             f"({len(self.config.topics)} topics"
             f"{' + /tf, /tf_static, /robot_description, /walking/markers' if self.scene else ''})")
         self._discover()
-
-    def _channel(self, topic, type_name):
-        name, definition = channel_schema(type_name)
-        self._channels[topic] = foxglove.Channel(
-            topic, message_encoding="cdr",
-            schema=foxglove.Schema(name=name, encoding="ros2msg", data=definition))
-        self._types[topic] = name
-        return self._channels[topic]
 
     def _discover(self):
         try:
@@ -132,7 +108,8 @@ class FoxgloveServerNode(Node):
             return
         try:
             cls = message_class(type_name)
-            self._channel(topic, type_name)
+            self.live.channel(topic, type_name)
+            self._types[topic] = mcap_schema.full_type_name(type_name)
         except (RecorderError, ImportError, AttributeError, ValueError) as e:
             self._skipped.add(topic)
             self.get_logger().warning(f"not serving {topic} [{type_name}]: {e}")
@@ -151,11 +128,9 @@ class FoxgloveServerNode(Node):
         self.get_logger().info(f"serving {topic} [{type_name}]")
 
     def _on_message(self, topic, data):
-        channel = self._channels[topic]
-        stamp = self._message_clock.log_time(self._types[topic], data)
-        if channel.has_sinks():
-            if self._throttle.take(topic, stamp):
-                channel.log(bytes(data), log_time=stamp)
+        type_name = self._types[topic]
+        stamp = self._message_clock.log_time(type_name, data)
+        self.live.message(topic, type_name, data, stamp)
         if self.scene is None or topic not in self._classes:
             return
         if not self.scene.wants(topic, mcap_schema.header_stamp_ns(data)):
@@ -167,25 +142,21 @@ class FoxgloveServerNode(Node):
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
         for d in derived:
-            out = self._channels[d.topic]
-            latched = d.topic in self._latched.topics
-            if not (latched or out.has_sinks()):
-                continue
-            data = self._encoders[d.topic](d.message)
-            self._latched.store(d.topic, data, d.time_ns)
-            out.log(data, log_time=d.time_ns)
+            if self.live.wants_derived(d.topic):
+                self.live.derived(d.topic, scene_mod.DERIVED_TOPICS[d.topic],
+                                  self._encoders[d.topic](d.message), d.time_ns)
 
     def _send_latched(self):
-        for topic, data, time_ns in self._latched.due():
-            self._channels[topic].log(data, log_time=time_ns)
+        self.live.send_latched()
 
     def close(self):
-        self.server.stop()
+        self.live.close()
 
 
 def main(args=None):
     return run_node(FoxgloveServerNode, args, name=NODE_NAME, close=FoxgloveServerNode.close,
                     startup_errors=(RecorderError, OSError, RuntimeError))
+
 
 if __name__ == "__main__":
     sys.exit(main())

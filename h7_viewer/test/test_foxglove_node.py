@@ -1,4 +1,6 @@
-"""The Foxglove server node in-process, over real DDS, with a Foxglove WebSocket client."""
+"""The Foxglove server in-process, over real DDS, with a Foxglove WebSocket client: as its own
+node (foxglove_node) and in the recorder's process (live_recorder_node, which also writes the
+bag)."""
 
 import os
 import threading
@@ -14,18 +16,24 @@ from sensor_msgs.msg import JointState  # noqa: E402
 
 import h7_description as hd  # noqa: E402
 from h7_viewer.foxglove_node import FoxgloveServerNode  # noqa: E402
+from h7_viewer.live_recorder_node import LiveRecorderNode  # noqa: E402
 from h7_viewer.ws_client import FoxgloveClient  # noqa: E402
 
 PERIOD = 0.005  # [s] sample period of the published states (200 Hz)
 
 
-@pytest.fixture
-def server():
+@pytest.fixture(params=["foxglove_node", "live_recorder_node"])
+def server(request, tmp_path):
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=1 + (int(os.environ.get("ROS_DOMAIN_ID", "0")) + 47)
                % 100)
-    node = FoxgloveServerNode(context=ctx, cli_args=[
-        "--ros-args", "-p", "port:=0", "-p", "use_sim_time:=false"])
+    if request.param == "foxglove_node":
+        node = FoxgloveServerNode(context=ctx, cli_args=[
+            "--ros-args", "-p", "port:=0", "-p", "use_sim_time:=false"])
+    else:
+        node = LiveRecorderNode(context=ctx, cli_args=[
+            "--ros-args", "-p", "live.port:=0", "-p", "use_sim_time:=false",
+            "-p", f"output:={tmp_path / 'live.mcap'}"])
     pub_js = node.create_publisher(JointState, "/joint_states", 10)
     pub_od = node.create_publisher(Odometry, "/odom", 10)
     executor = SingleThreadedExecutor(context=ctx)
@@ -63,7 +71,7 @@ def server():
 
 
 def test_serves_joint_states_tf_and_the_latched_description(server):
-    client = FoxgloveClient(f"ws://127.0.0.1:{server.server.port}")
+    client = FoxgloveClient(f"ws://127.0.0.1:{server.live.port}")
     try:
         topics = ["/joint_states", "/tf", "/tf_static", "/robot_description"]
         client.wait_for_channels(topics, timeout=60.0)
@@ -91,3 +99,16 @@ def test_serves_joint_states_tf_and_the_latched_description(server):
     with open(hd.urdf_path(), encoding="utf-8") as f:
         assert by["/robot_description"][0][1].data == f.read()
     assert {x.child_frame_id for x in by["/tf_static"][0][1].transforms} >= {"l_sole", "r_sole"}
+    if isinstance(server, LiveRecorderNode):
+        # The same process wrote the bag: every /joint_states sample (200 Hz, not the 50 Hz
+        # served) and the scene.
+        from mcap.reader import make_reader
+
+        time.sleep(0.5)
+        server.close()
+        with open(server.path, "rb") as f:
+            counts = {}
+            for _, channel, _ in make_reader(f).iter_messages():
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+        assert counts["/joint_states"] > 4 * len(by["/joint_states"]), counts
+        assert counts["/tf"] > 5 and counts["/robot_description"] == 1, counts

@@ -121,6 +121,8 @@ class RecorderNode(Node):
         self._skipped = set()
         self._write_errors = 0
         self._classes = {}  # topic -> message class (the scene's inputs are deserialized)
+        self._types = {}    # topic -> full type name (the writer's, looked up per message)
+        self.taps = []      # see add_tap
         self.scene = None
         self._scene_encoders = {}
         if self.config.scene:
@@ -226,6 +228,7 @@ class RecorderNode(Node):
         )
         if topic in scene_mod.INPUT_TOPICS:
             self._classes[topic] = cls
+        self._types[topic] = self.writer.topics[topic]
         self._subscriptions_by_topic[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(
@@ -234,13 +237,21 @@ class RecorderNode(Node):
 
     # -- data ---------------------------------------------------------------------------------
 
+    def add_tap(self, tap):
+        """Also hand every recorded message to ``tap`` (a live server in the same process):
+        ``tap.message(topic, type_name, cdr_bytes, log_time_ns)`` for each subscribed topic
+        and ``tap.derived(...)`` for each scene message, with the bag's log times. A tap that
+        raises is logged and the recording goes on."""
+        self.taps.append(tap)
+
     def _on_message(self, topic, data):
         if self.writer.closed:
             return
         receive = self.get_clock().now().nanoseconds
+        type_name = self._types[topic]
         try:
-            self.writer.write(topic, data, log_time_ns(self.writer.topics[topic], data, receive),
-                              receive)
+            log_time = log_time_ns(type_name, data, receive)
+            self.writer.write(topic, data, log_time, receive)
             if self.scene is not None and topic in self._classes:
                 self._write_scene(topic, data, receive)
         except (OSError, RecorderError) as e:
@@ -248,6 +259,17 @@ class RecorderNode(Node):
             self.get_logger().error(
                 f"cannot write {topic} to {self.path}: {e} ({self._write_errors} lost)",
                 throttle_duration_sec=LOG_THROTTLE_S)
+            return
+        if self.taps:
+            self._to_taps("message", topic, type_name, data, log_time)
+
+    def _to_taps(self, kind, topic, type_name, data, time_ns):
+        for tap in self.taps:
+            try:
+                getattr(tap, kind)(topic, type_name, data, time_ns)
+            except Exception as e:  # noqa: BLE001 - a viewer must not stop the recording
+                self.get_logger().error(f"tap {type(tap).__name__}: {topic}: {e}",
+                                        throttle_duration_sec=LOG_THROTTLE_S)
 
     def _write_scene(self, topic, data, receive):
         if not self.scene.wants(topic, mcap_schema.header_stamp_ns(data)):
@@ -259,8 +281,11 @@ class RecorderNode(Node):
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
         for d in derived:
-            self.writer.write(d.topic, self._scene_encoders[d.topic](d.message), d.time_ns,
-                              receive)
+            encoded = self._scene_encoders[d.topic](d.message)
+            self.writer.write(d.topic, encoded, d.time_ns, receive)
+            if self.taps:
+                self._to_taps("derived", d.topic, scene_mod.DERIVED_TOPICS[d.topic], encoded,
+                              d.time_ns)
 
     def _on_flush_timer(self):
         if self.writer.closed:
