@@ -16,6 +16,10 @@ h7_sim_bridge:
     wait_timeout: 0.001        # [s] executor wait while lockstep waits for references
     spin_every_ticks: 5        # callbacks are served at least every this many ticks
     max_reference_lead: 10.0   # [s] chunks starting further ahead of sim time are rejected
+    # The servo references (trajectory_msgs/JointTrajectory; a joint_trajectory_controller's
+    # message shape, docs/ros2_control.md): /joint_commands, or <controller>/joint_trajectory
+    # to stand in for a ros2_control robot. Fixed at start.
+    command_topic: /joint_commands
     # Servos: PyBullet POSITION_CONTROL gains (dimensionless, see README), torque limit =
     # effort_scale x h7_description effort limits.
     servo:

@@ -62,6 +62,7 @@ _DEFAULTS = {
     "wait_timeout": 0.001,
     "spin_every_ticks": 5,
     "max_reference_lead": 10.0,
+    "command_topic": "/joint_commands",
     "servo.position_gain": ServoGains.position_gain,
     "servo.velocity_gain": ServoGains.velocity_gain,
     "servo.effort_scale": ServoGains.effort_scale,
@@ -86,7 +87,8 @@ _DEFAULTS = {
     **{f"model_error.{f.name}": f.default for f in fields(ModelError)},
 }
 #: Parameters fixed at start (changing them needs a restart).
-_READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead"} | {
+_READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead",
+              "command_topic"} | {
     k for k in _DEFAULTS if k.startswith(("contact.", "payload.", "sole_feedback.", "balancer.",
                                           "model_error."))}
 
@@ -149,7 +151,11 @@ class SimBridgeNode(Node):
         self._pub_odom = self.create_publisher(Odometry, "/odom", 10)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         # Deep enough for a burst of re-sent chunks (the manager keeps about 3 in flight).
-        self.create_subscription(JointTrajectory, "/joint_commands", self._on_commands, 50)
+        self._command_topic = str(p["command_topic"])
+        if not self._command_topic.startswith("/"):
+            raise SimBridgeError(f"command_topic must be an absolute name ('/...'), got "
+                                 f"{self._command_topic!r}")
+        self.create_subscription(JointTrajectory, self._command_topic, self._on_commands, 50)
         self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, 10)
         self.create_subscription(Path, "/balancer/reference", self._on_balancer_reference, 50)
         self.create_subscription(WrenchStamped, "/sim/external_wrench", self._on_wrench, 10)
@@ -253,10 +259,12 @@ class SimBridgeNode(Node):
             tfs = np.array([pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec
                             for pt in pts])
             t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            if t0 == 0.0:     # as a joint_trajectory_controller: a zero stamp starts now
+                t0 = (self._backend.ticks + 1) * self._dt
             r = self._buffer.insert(t0, names, tfs, q, dq, now_tick=self._backend.ticks)
         except InvalidReference as e:
             self.stats["chunks_rejected"] += 1
-            self.get_logger().error(f"/joint_commands chunk rejected: {e}",
+            self.get_logger().error(f"{self._command_topic} chunk rejected: {e}",
                                     throttle_duration_sec=LOG_THROTTLE_S)
             return
         self.stats["chunks_accepted"] += 1
@@ -264,11 +272,11 @@ class SimBridgeNode(Node):
             self.get_logger().info(f"first reference chunk at {r.first_tick * self._dt:.3f} s: "
                                    f"{self._mode} follows the references from now on")
         if r.unknown_joints:
-            self.get_logger().warning(f"/joint_commands: unknown joints ignored: "
+            self.get_logger().warning(f"{self._command_topic}: unknown joints ignored: "
                                       f"{list(r.unknown_joints)}",
                                       throttle_duration_sec=LOG_THROTTLE_S)
         if r.gap_ticks and self.stats["chunks_accepted"] > 1:
-            self.get_logger().warning(f"/joint_commands: gap of {r.gap_ticks} ticks before "
+            self.get_logger().warning(f"{self._command_topic}: gap of {r.gap_ticks} ticks before "
                                       f"{r.first_tick * self._dt:.3f} s filled by holding",
                                       throttle_duration_sec=LOG_THROTTLE_S)
 

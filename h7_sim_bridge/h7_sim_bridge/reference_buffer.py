@@ -5,8 +5,10 @@ Contract (docs/interfaces.md, ``/joint_commands``):
 - A chunk has a start time [s] (the time of its first point), per point a time from start [s],
   positions [rad] and optionally velocities [rad/s] of the named joints. Points are meant to be
   one per tick (1 ms); any strictly increasing times are accepted and resampled onto the tick
-  grid by linear interpolation. If every time from start is 0 the points are taken as one per
-  tick.
+  grid: cubic Hermite interpolation from the positions and velocities where the chunk has
+  velocities (what a joint_trajectory_controller's spline does with both), linear
+  interpolation of the positions where it has none. If every time from start is 0 the points
+  are taken as one per tick.
 - The reference of tick k is the target for simulated time ``k * timestep``.
 - A chunk replaces every buffered reference from its first tick on (also beyond its end).
 - Joint names may be a subset or reordered (mapped by name); joints not named keep the
@@ -172,8 +174,17 @@ class ReferenceBuffer:
             return grid, q, dq  # already one point per tick
         j = np.clip(np.searchsorted(k, grid, side="right") - 1, 0, len(k) - 2)
         w = np.clip((grid - k[j]) / (k[j + 1] - k[j]), 0.0, 1.0)[:, None]
-        qg = q[j] * (1 - w) + q[j + 1] * w
-        dqg = None if dq is None else dq[j] * (1 - w) + dq[j + 1] * w
+        if dq is None:
+            return grid, q[j] * (1 - w) + q[j + 1] * w, None
+        # Cubic Hermite on each interval [t_j, t_j+1] of length h [s]: the positions and
+        # velocities at both ends are met, and the velocity is the curve's derivative.
+        h = ((k[j + 1] - k[j]) * self.timestep)[:, None]
+        w2, w3 = w * w, w * w * w
+        q0, q1, v0, v1 = q[j], q[j + 1], dq[j] * h, dq[j + 1] * h
+        qg = ((2 * w3 - 3 * w2 + 1) * q0 + (w3 - 2 * w2 + w) * v0
+              + (-2 * w3 + 3 * w2) * q1 + (w3 - w2) * v1)
+        dqg = ((6 * w2 - 6 * w) * q0 + (3 * w2 - 4 * w + 1) * v0
+               + (-6 * w2 + 6 * w) * q1 + (3 * w2 - 2 * w) * v1) / h
         return grid, qg, dqg
 
     def insert(self, start_time, joint_names, times_from_start, positions, velocities=None,

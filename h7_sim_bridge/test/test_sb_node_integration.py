@@ -41,13 +41,14 @@ def _chunk(t0, names, q, dq):
 
 
 @pytest.fixture
-def bridge(tmp_path):
+def bridge(tmp_path, request):
     dom = _domain()
     env = dict(os.environ, ROS_DOMAIN_ID=str(dom), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     log = open(tmp_path / "node.log", "w+")
+    extra = list(getattr(request, "param", ()))
     proc = subprocess.Popen(
         [sys.executable, "-m", "h7_sim_bridge.node", "--ros-args", "-p", "mode:=lockstep",
-         "-p", "state_rate:=200.0", "-p", "diagnostics_rate:=2.0"],
+         "-p", "state_rate:=200.0", "-p", "diagnostics_rate:=2.0", *extra],
         env=env, stdout=log, stderr=subprocess.STDOUT)
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=dom)
@@ -134,6 +135,64 @@ def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
     assert "chunk rejected" in text and "not finite" in text
     # (the ragged chunk's error is the same log line within the 1 s throttle)
     assert "unknown joints ignored: ['bogus_joint']" in text
+
+
+CONTROLLER_TOPIC = "/h7_controller/joint_trajectory"
+
+
+@pytest.mark.parametrize("bridge", [("-p", f"command_topic:={CONTROLLER_TOPIC}")],
+                         indirect=True)
+def test_a_controller_topic_and_a_zero_stamp_start_now_as_in_ros2_control(bridge):
+    """command_topic: the bridge takes a joint_trajectory_controller's topic instead of
+    /joint_commands; a zero header.stamp starts the trajectory at once, and coarse points
+    (50 ms) with velocities are followed along their spline."""
+    proc, node, ctx, log_path = bridge
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    clock, states = [], []
+    node.create_subscription(Clock, "/clock",
+                             lambda m: clock.append(m.clock.sec + 1e-9 * m.clock.nanosec), 100)
+    j = hd.JOINT_NAMES.index(JOINT)
+    node.create_subscription(
+        JointState, "/joint_states",
+        lambda m: states.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec,
+                                 m.position[j])), 100)
+    pub = node.create_publisher(JointTrajectory, CONTROLLER_TOPIC, 10)
+    old = node.create_publisher(JointTrajectory, "/joint_commands", 10)
+
+    def spin_for(seconds, until=None):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end and not (until and until()):
+            ex.spin_once(timeout_sec=0.01)
+            assert proc.poll() is None, log_path.read_text()
+
+    spin_for(30.0, until=lambda: len(clock) > 50 and pub.get_subscription_count() > 0)
+    assert pub.get_subscription_count() == 1 and old.get_subscription_count() == 0
+    # 0.6 s raising the arm by 0.3 rad, a point every 50 ms with its velocity, stamp 0.
+    spacing, n = 0.05, 13
+    w = np.pi / ((n - 1) * spacing)
+    t = spacing * np.arange(n)
+    q = 0.15 * (1 - np.cos(w * t))
+    dq = 0.15 * w * np.sin(w * t)
+    msg = _chunk(0.0, [JOINT], q[:, None], dq[:, None])
+    for k, pt in enumerate(msg.points):
+        pt.time_from_start = Duration(sec=0, nanosec=int(round(t[k] * 1e9)))
+    sent_at = clock[-1]
+    pub.publish(msg)
+    spin_for(30.0, until=lambda: clock and clock[-1] >= sent_at + t[-1] + 0.3)
+    # It started at the sim time it arrived (within the few ticks DDS took), not at 0.
+    moving = [s for s in states if s[1] > 0.01]
+    assert moving, log_path.read_text()[-2000:]
+    # The curve passes 0.01 rad this long after its start (the servo lags a little more).
+    start = moving[0][0] - np.arccos(1 - 0.01 / 0.15) / w
+    assert sent_at < start < sent_at + 0.25, (sent_at, start)
+    # Followed along the spline: against the smooth curve from the start it took.
+    st = np.array([s for s in states if start + 0.05 <= s[0] <= start + t[-1] - 0.05])
+    ref = 0.15 * (1 - np.cos(w * (st[:, 0] - start)))
+    assert len(st) > 50 and np.abs(st[:, 1] - ref).max() < 0.03
+    assert states[-1][1] == pytest.approx(0.3, abs=0.01)
 
 
 @pytest.mark.parametrize("param", ["sole_feedback.gain:=-1.0", "mode:=sideways",

@@ -134,3 +134,23 @@ def test_gap_after_the_first_chunk_is_not_covered():
     # replaces what was buffered from its first point on).
     buf.insert(0.011, names, t[:9], q[:9], np.zeros_like(q[:9]), now_tick=10)
     assert buf.covers(11) and buf.covers(19) and not buf.covers(20)
+
+
+def test_coarse_points_with_velocities_are_a_cubic_hermite_spline():
+    # q(t) = 2 t^3 - t^2 + 0.5 t + 0.1 sent every 10 ms with its exact velocity (as a
+    # joint_trajectory_controller client would): every tick between lies on the cubic, and
+    # the feed-forward velocity is its derivative. Linear interpolation would miss both.
+    b = ReferenceBuffer(DT)
+    t = 0.010 * np.arange(6)
+    q = (2 * t ** 3 - t ** 2 + 0.5 * t + 0.1)[:, None]
+    dq = (6 * t ** 2 - 2 * t + 0.5)[:, None]
+    r = b.insert(0.101, ["l_knee_pitch"], t, q, dq, now_tick=100)
+    assert (r.first_tick, r.last_tick) == (101, 151)
+    ticks = np.arange(101, 152)
+    tt = (ticks - 101) * DT
+    got = np.array([b.reference(k)[0][J["l_knee_pitch"]] for k in ticks])
+    vel = np.array([b.reference(k)[1][J["l_knee_pitch"]] for k in ticks])
+    np.testing.assert_allclose(got, 2 * tt ** 3 - tt ** 2 + 0.5 * tt + 0.1, atol=1e-12)
+    np.testing.assert_allclose(vel, 6 * tt ** 2 - 2 * tt + 0.5, atol=1e-9)
+    linear = np.interp(tt, t, q[:, 0])
+    assert np.max(np.abs(got - linear)) > 1e-5

@@ -51,6 +51,15 @@ trajectory_manager:
     # [s] spacing of the desired-ZMP samples (planned base_link frame) sent with every chunk on
     # /balancer/reference for the robot's Online Balancer (5 ms = the generator's grid).
     balancer_reference_period: 0.005
+    # Where the chunks go: /joint_commands (the sim bridge's default command_topic), or a
+    # ros2_control joint_trajectory_controller's <controller>/joint_trajectory (same message:
+    # header.stamp = start, time_from_start per point, a message replaces the rest from its
+    # start). Fixed at start.
+    command_topic: /joint_commands
+    # [s] time between a chunk's points, a whole number of ticks (its last tick is always a
+    # point): 1 ms = every tick; a joint_trajectory_controller interpolates coarser points
+    # (e.g. 10 ms) with splines from positions and velocities (docs/ros2_control.md).
+    point_spacing: 0.001
 
     # --- publishing and input limits ---
     # [s, sim time] /walking/executed period (<= 100 Hz).

@@ -59,3 +59,17 @@ def test_tick_stats_period_and_stall():
     st.record(0.14, 2e-4)
     assert st.snapshot()["period_max_s"] == pytest.approx(0.02)
     assert st.snapshot()["max_stall_s"] == pytest.approx(0.06)
+
+
+def test_point_spacing_points_and_its_limits():
+    p = StreamParams(tick=0.001, chunk_duration=0.02, point_spacing=0.01).validate()
+    # Every 10 ms from the first tick, and the chunk's last tick, so chunks stay contiguous.
+    assert p.point_ticks(20) == [0, 10, 19]
+    assert p.point_ticks(7) == [0, 6]       # a chunk cut short at a hold
+    assert p.point_ticks(1) == [0]
+    assert StreamParams().validate().point_ticks(20) == list(range(20))
+    for bad in (0.0015, 0.03, 0.0):
+        with pytest.raises(InvalidParameter, match="point_spacing"):
+            StreamParams(point_spacing=bad).validate()
+    with pytest.raises(InvalidParameter, match="command_topic"):
+        StreamParams(command_topic="joint_trajectory").validate()

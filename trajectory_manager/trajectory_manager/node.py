@@ -45,6 +45,8 @@ from .store import make_trajectory
 from .streaming import ChunkStreamer, TickStats
 
 NODE_NAME = "trajectory_manager"
+#: Parameters fixed at start (the command publisher is made once).
+START_ONLY = ("command_topic",)
 LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
                "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
 #: A jump of simulated time backwards by more than this means the simulation restarted [s].
@@ -188,7 +190,7 @@ class TrajectoryManagerNode(Node):
         clock_qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.pub_request = self.create_publisher(Header, "/walking/generation_request", reliable)
         self.pub_commands = self.create_publisher(
-            JointTrajectory, "/joint_commands",
+            JointTrajectory, self.manager_params.stream.command_topic,
             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE))
         self.pub_executed = self.create_publisher(JointState, "/walking/executed", 10)
         self.pub_phase = self.create_publisher(String, "/walking/phase", reliable)
@@ -244,6 +246,11 @@ class TrajectoryManagerNode(Node):
         return OdometryParams(**values).validate()
 
     def _on_set_parameters(self, changes):
+        fixed = [c.name for c in changes if c.name in START_ONLY
+                 and c.value != self.get_parameter(c.name).value]
+        if fixed:
+            return SetParametersResult(successful=False,
+                                       reason=f"{fixed} only take effect at start")
         try:
             manager_params, pub_params = from_flat(self._param_values(changes))
             odometry_params = self._odometry_params(changes)
@@ -626,9 +633,10 @@ class TrajectoryManagerNode(Node):
 
     # ------------------------------------------------------------ outputs
     def _chunk_msg(self, chunk):
-        tick_ns = int(round(self.manager_params.stream.tick * 1e9))
+        stream = self.manager_params.stream
+        tick_ns = int(round(stream.tick * 1e9))
         points = []
-        for k in range(chunk.times.shape[0]):
+        for k in stream.point_ticks(chunk.times.shape[0]):
             sec, nsec = divmod(k * tick_ns, 1_000_000_000)
             points.append(JointTrajectoryPoint(
                 positions=_darray(chunk.positions[k]), velocities=_darray(chunk.velocities[k]),

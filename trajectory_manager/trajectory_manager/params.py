@@ -104,6 +104,15 @@ class StreamParams:
     balancer_reference_period [s]: spacing of the desired-ZMP samples sent with every chunk on
         /balancer/reference (the robot's balancer interpolates between them; 5 ms is the
         generator's grid).
+    command_topic: where the chunks go: ``/joint_commands`` (the sim bridge's default), or a
+        ros2_control ``joint_trajectory_controller``'s ``<controller>/joint_trajectory``. The
+        message shape is the same: ``header.stamp`` = start time, ``time_from_start`` per
+        point, positions and velocities of the 36 joints; a message replaces the receiver's
+        trajectory from its start on.
+    point_spacing [s]: time between the points of a chunk, a whole number of ticks (1 ms:
+        every tick; a joint_trajectory_controller interpolates coarser points, e.g. 10 ms,
+        with cubic splines from the positions and velocities). A chunk's last tick is always
+        a point, so consecutive chunks leave no tick uncovered.
     """
 
     tick: float = 0.001
@@ -112,10 +121,22 @@ class StreamParams:
     wait_for_generation: bool = True
     generation_wait_timeout: float = 2.0
     balancer_reference_period: float = 0.005
+    command_topic: str = "/joint_commands"
+    point_spacing: float = 0.001
 
     def validate(self):
         _require_positive(self, "tick", "lookahead", "chunk_duration",
-                          "generation_wait_timeout", "balancer_reference_period")
+                          "generation_wait_timeout", "balancer_reference_period",
+                          "point_spacing")
+        if not (isinstance(self.command_topic, str) and self.command_topic.startswith("/")
+                and " " not in self.command_topic):
+            raise InvalidParameter("command_topic", self.command_topic,
+                                   "an absolute topic name ('/...')")
+        ratio = self.point_spacing / self.tick
+        if abs(ratio - round(ratio)) > 1e-6 or self.point_spacing > self.chunk_duration:
+            raise InvalidParameter("point_spacing", self.point_spacing,
+                                   f"a whole number of ticks ({self.tick} s), at most "
+                                   f"chunk_duration ({self.chunk_duration} s)")
         if self.chunk_duration < self.tick:
             raise InvalidParameter("chunk_duration", self.chunk_duration,
                                    f">= tick ({self.tick} s)")
@@ -128,6 +149,15 @@ class StreamParams:
     def ticks_per_chunk(self):
         """Number of servo ticks in one chunk."""
         return max(1, int(round(self.chunk_duration / self.tick)))
+
+    def point_ticks(self, n_ticks):
+        """Indices (ints) of the ticks of an ``n_ticks`` chunk sent as points: every
+        ``point_spacing`` from the first, and the last."""
+        step = max(1, int(round(self.point_spacing / self.tick)))
+        out = list(range(0, int(n_ticks), step))
+        if out[-1] != n_ticks - 1:
+            out.append(int(n_ticks) - 1)
+        return out
 
 
 @dataclass(frozen=True)
