@@ -4,7 +4,9 @@ reference stream, real-time factor, in lockstep and real-time modes, over walkin
     python bench/loop_timing.py [--seconds 60] [--png out.png] [--json]
 
 Each mode runs the four walking nodes as processes and a 0.15 m/s forward walk for
-``--seconds`` of simulated time. Periods are wall time between successive /clock messages
+``--seconds`` of simulated time: ``lockstep``, ``realtime`` (paced at 1.0) and
+``realtime_half`` (paced at 0.5). Per mode it also counts the manager's update events
+(accepted, late, missing, ...). Periods are wall time between successive /clock messages
 (1 kHz of simulated time) seen by a subscriber process, and the manager's own statistics of
 its chunk sends (/diagnostics 'trajectory_manager: ticks'). 'missed' counts periods longer
 than two ticks.
@@ -27,7 +29,14 @@ MODES = {
     # Real time: the simulator does not wait, so the references go further ahead than any
     # stall of the manager process on a loaded machine (a splice re-sends from t2 anyway).
     "realtime": ({"mode": "realtime"}, {"wait_for_generation": False, "lookahead": 0.5}),
+    # Paced at half of wall time: a rate every machine can hold, so the cycle runs on
+    # wall-clock deadlines (the 250 ms budget is 0.5 s of wall time).
+    "realtime_half": ({"mode": "realtime", "real_time_factor": 0.5},
+                      {"wait_for_generation": False, "lookahead": 0.5}),
 }
+#: Manager events counted per run (their /diagnostics names end in ": <kind>"); rejected
+#: ones are counted per reason (late, wrong_connection, ...).
+EVENT_KINDS = ("accepted", "refused", "missing", "cancelled", "watchdog")
 
 
 def walk(t):
@@ -50,10 +59,19 @@ def run_mode(mode, seconds, out_dir):
     sim = last_values(probe, "h7_sim_bridge: status")
     # Real-time mode: a tick's wall period should be the tick itself; lockstep: as fast as
     # the slowest process allows.
+    events = {k: sum(1 for _, n, _ in probe.diag if n == f"trajectory_manager: {k}")
+              for k in EVENT_KINDS}
+    for _, n, values in probe.diag:
+        if n == "trajectory_manager: rejected":
+            key = f"rejected_{values.get('reason', '?')}"
+            events[key] = events.get(key, 0) + 1
     return {
         "sim_seconds": sim_s, "wall_seconds": wall,
         "real_time_factor": sim_s / wall if wall > 0 else None,
+        "real_time_factor_target": sim_params.get("real_time_factor", 1.0)
+        if sim_params.get("mode") == "realtime" else None,
         "fell": probe.fell(), "updates_accepted": len(probe.accepted),
+        "manager_events": events, "load_average_after": os.getloadavg()[0],
         "clock_period": clock,
         "manager_chunks": {k: mgr.get(k) for k in ("chunks_total", "period_mean_s",
                                                    "period_max_s", "max_stall_s", "cost_mean_s",
