@@ -5,11 +5,11 @@ reference stream, real-time factor, in lockstep and real-time modes, over walkin
 
 Each mode runs the four walking nodes as processes and a 0.15 m/s forward walk for
 ``--seconds`` of simulated time: ``lockstep``, ``realtime`` (paced at 1.0) and
-``realtime_half`` (paced at 0.5). Per mode it also counts the manager's update events
+``realtime_half`` (paced at 0.5), ``realtime_clock200`` (paced at 1.0, /clock at 200 Hz). Per mode it also counts the manager's update events
 (accepted, late, missing, ...). Periods are wall time between successive /clock messages
-(1 kHz of simulated time) seen by a subscriber process, and the manager's own statistics of
+(``clock_rate`` of simulated time, 200 Hz by default) seen by a subscriber process, and the manager's own statistics of
 its chunk sends (/diagnostics 'trajectory_manager: ticks'). 'missed' counts periods longer
-than two ticks.
+than two /clock periods.
 """
 
 import argparse
@@ -33,6 +33,10 @@ MODES = {
     # wall-clock deadlines (the 250 ms budget is 0.5 s of wall time).
     "realtime_half": ({"mode": "realtime", "real_time_factor": 0.5},
                       {"wait_for_generation": False, "lookahead": 0.5}),
+    # /clock at 200 Hz instead of every tick: every node wakes for each /clock message, and
+    # on two cores that fan-out is where much of a real-time tick's wall time goes.
+    "realtime_clock200": ({"mode": "realtime", "clock_rate": 200.0},
+                          {"wait_for_generation": False, "lookahead": 0.5}),
 }
 #: Manager events counted per run (their /diagnostics names end in ": <kind>"); rejected
 #: ones are counted per reason (late, wrong_connection, ...).
@@ -54,7 +58,9 @@ def run_mode(mode, seconds, out_dir):
     sim_params, mgr_params = MODES[mode]
     probe, wall = run_system(walk, seconds, os.path.join(out_dir, mode), sim_params, mgr_params)
     sim_s = probe.script_time
-    clock = period_stats(probe.clock_wall, TICK)
+    # /clock comes every 1/clock_rate of sim time (the bridge's default 200 Hz, 5 ticks).
+    clock_period = 1.0 / float(sim_params.get("clock_rate", 200.0))
+    clock = period_stats(probe.clock_wall, clock_period)
     mgr = last_values(probe, "trajectory_manager: ticks")
     sim = last_values(probe, "h7_sim_bridge: status")
     # Real-time mode: a tick's wall period should be the tick itself; lockstep: as fast as

@@ -10,7 +10,11 @@ h7_sim_bridge:
     timestep: 0.001            # [s] physics and servo tick, 1 kHz (fixed at start)
     solver_iterations: 50      # PyBullet contact/motor solver iterations (fixed at start)
     real_time_factor: 1.0      # pacing target: simulated s per wall s
-    clock_rate: 1000.0         # [Hz] /clock (1000 = every tick)
+    # [Hz] /clock (1000 = every tick; also published whenever lockstep waits). Every node on
+    # sim time wakes for each /clock message: at 1 kHz that fan-out held the real-time mode at
+    # RTF 0.37 on two cores, at 200 Hz 0.66 (bench/loop_timing.py). 5 ms is finer than every
+    # use of sim time here (200 Hz states, 20 ms chunks sent 50 ms ahead, 0.1 s watchdog).
+    clock_rate: 200.0
     state_rate: 200.0          # [Hz] /joint_states, /imu, sole wrenches, /zmp/measured, /odom
     diagnostics_rate: 1.0      # [Hz] status on /diagnostics (events are sent when they happen)
     wait_timeout: 0.001        # [s] executor wait while lockstep waits for references

@@ -56,7 +56,7 @@ _DEFAULTS = {
     "timestep": SimConfig.timestep,
     "solver_iterations": SimConfig.solver_iterations,
     "real_time_factor": 1.0,
-    "clock_rate": 1000.0,
+    "clock_rate": 200.0,
     "state_rate": 200.0,
     "diagnostics_rate": 1.0,
     "wait_timeout": 0.001,
@@ -143,6 +143,7 @@ class SimBridgeNode(Node):
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._pub_clock = self.create_publisher(Clock, "/clock", 10)
+        self._clock_tick = None       # the tick of the last /clock published
         self._pub_js = self.create_publisher(JointState, "/joint_states", 10)
         self._pub_imu = self.create_publisher(Imu, "/imu", 10)
         self._pub_wrench = [self.create_publisher(WrenchStamped, f"/{hd.SOLE_FRAMES[s]}/wrench",
@@ -349,15 +350,19 @@ class SimBridgeNode(Node):
         self._zmp_ref.discard_before(k * self._dt)
         self._buffer.discard_before(k + 1)
         if k % self._clock_every == 0:
-            msg = Clock()
-            _stamp(msg.clock, k * self._dt_ns)
-            self._pub_clock.publish(msg)
+            self._publish_clock(k)
         if k % self._state_every == 0:
             self._publish_state(self._backend.observe())
         if k % self._balancer_every == 0 and self._backend.balancer_output is not None:
             self._publish_correction(self._backend.balancer_output, k * self._dt_ns)
         self.stats["ticks"] += 1
         self.stats["step_time_s"] += time.perf_counter() - t0
+
+    def _publish_clock(self, k):
+        msg = Clock()
+        _stamp(msg.clock, k * self._dt_ns)
+        self._pub_clock.publish(msg)
+        self._clock_tick = k
 
     def spin_loop(self, executor, until=None):
         """Run the wall-time loop until shutdown (or until ``until()`` is true)."""
@@ -370,6 +375,10 @@ class SimBridgeNode(Node):
             if now - self._last_diag_wall >= self._diag_period:
                 self._publish_status(now)
             if not self.can_step():
+                if self._clock_tick != self._backend.ticks:
+                    # Waiting between /clock messages: say where time stands, so that the
+                    # nodes send the references from there.
+                    self._publish_clock(self._backend.ticks)
                 w0 = time.perf_counter()
                 executor.spin_once(timeout_sec=self._wait_timeout)
                 self.stats["wait_time_s"] += time.perf_counter() - w0
