@@ -14,25 +14,17 @@ import sys
 import time
 from dataclasses import dataclass, field
 
-import h7_description
+from walking_common.config_files import package_config
 
 
 def _config(package, name):
-    """Path of ``<package>/config/<name>`` in the source tree (or the installed share dir)."""
-    root = os.path.dirname(os.path.dirname(os.path.dirname(h7_description.share_dir())))
-    candidates = [os.path.join(os.path.dirname(h7_description.share_dir()), package, "config",
-                               name),
-                  os.path.join(root, package, "config", name)]
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        candidates.append(os.path.join(get_package_share_directory(package), "config", name))
-    except Exception:  # noqa: BLE001 - not installed with ament: the source tree has it
-        pass
-    for c in candidates:
-        if os.path.isfile(c):
-            return c
-    raise FileNotFoundError(f"config {name} of {package} not found in {candidates}")
+    """Path of ``<package>/config/<name>`` (walking_common.config_files.package_config);
+    raises FileNotFoundError where it is not found."""
+    path = package_config(package, name)
+    if path is None:
+        raise FileNotFoundError(f"config {name} of {package} not found (source tree, ament "
+                                f"index, {sys.prefix}/share)")
+    return path
 
 
 @dataclass

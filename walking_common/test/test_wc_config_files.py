@@ -25,3 +25,13 @@ def test_the_params_file_comes_before_the_users_arguments():
     out = with_params_file(argv, "pattern_generator", "pattern_generator.yaml")
     path = os.path.join(ROOT, "pattern_generator", "config", "pattern_generator.yaml")
     assert out == ["node", "--ros-args", "--params-file", path, "--", "--ros-args", "-p", "a:=1"]
+
+
+def test_a_plain_pip_install_is_found_under_sys_prefix_share(tmp_path, monkeypatch):
+    # A package with no source tree here and no ament index entry: only its data files.
+    cfg = tmp_path / "share" / "no_such_walking_package" / "config"
+    cfg.mkdir(parents=True)
+    (cfg / "node.yaml").write_text("x: 1\n")
+    monkeypatch.setattr("sys.prefix", str(tmp_path))
+    assert package_config("no_such_walking_package", "node.yaml") == str(cfg / "node.yaml")
+    assert package_config("no_such_walking_package", "other.yaml") is None

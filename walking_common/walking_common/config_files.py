@@ -1,8 +1,9 @@
 """Where a package's ``config/*.yaml`` is, and the argv that makes it the node's defaults.
 
-A package's config is looked up next to its source (a source checkout or an editable install)
-and then in its installed share directory (``colcon build``: ``share/<package>/config``). No
-rclpy: the cores use it too.
+A package's config is looked up next to its source (a source checkout or an editable install),
+then in its installed share directory (``colcon build``: ``share/<package>/config``, through
+the ament index), then under ``sys.prefix/share/<package>`` (a plain pip install's data files).
+No rclpy: the cores use it too.
 """
 
 import importlib.util
@@ -22,8 +23,11 @@ def package_config(package, name):
         from ament_index_python.packages import get_package_share_directory
 
         path = os.path.join(get_package_share_directory(package), "config", name)
+        if os.path.isfile(path):
+            return path
     except Exception:  # noqa: BLE001 - PackageNotFoundError, or no ament index at all
-        return None
+        pass
+    path = os.path.join(sys.prefix, "share", package, "config", name)
     return path if os.path.isfile(path) else None
 
 
