@@ -42,7 +42,8 @@ from std_msgs.msg import String
 
 from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from h7_sim_bridge.progress import ProgressLine
-from h7_sim_bridge.walking_demo import FEEDBACK, Monitor, Segment, sim_params, summarize
+from h7_sim_bridge.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_params,
+                                        summarize)
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
 ARM_PRESETS = ("arms_down", "arms_forward", "right_hand_raised", "carrying", "no_such_preset")
@@ -175,9 +176,7 @@ class System:
         if record:
             if os.path.exists(self.bag):
                 os.remove(self.bag)
-            self.specs["recorder"] = NodeSpec("recorder", "trajectory_manager.recorder_node",
-                                              "trajectory_manager", "recorder.yaml",
-                                              {"output": os.path.abspath(self.bag)})
+            self.specs["recorder"] = recorder_spec(self.bag)
         self.hosts = hosts
         if hosts is not None:
             from h7_sim_bridge.hosts import PLACEMENT

@@ -6,7 +6,6 @@ generation requests). Harness: bench/soak.py (System)."""
 import os
 import sys
 
-import numpy as np
 from geometry_msgs.msg import WrenchStamped
 from std_msgs.msg import Header
 
@@ -57,23 +56,23 @@ class PushInSingleSupport:
             return
         if self.looking_since is None:
             self.looking_since = mon.now
-        for side, other in ((PUSHED_SWING_FOOT, "r" if PUSHED_SWING_FOOT == "l" else "l"),):
-            a, b = mon.contacts[side], mon.contacts[other]
-            if a and b and a[-1][1] < 1.0 and b[-1][1] > 200.0:
-                k = len(a) - 1
-                while k > 0 and a[k - 1][1] < 1.0:
-                    k -= 1
-                if a[k][0] < self.looking_since:
-                    continue     # lifted before we looked: its push time may be past
-                start = a[k][0] + INTO_SINGLE_SUPPORT
-                msg = WrenchStamped()
-                msg.header.frame_id = "base_link"
-                msg.header.stamp.sec = int(start)
-                msg.header.stamp.nanosec = int(round((start - int(start)) * 1e9))
-                msg.wrench.force.y = (1.0 if side == "l" else -1.0) * IMPULSE / PUSH_DURATION
-                self.pub.publish(msg)
-                self.pushed = (start, side, mon.now)
-                return
+        side, other = PUSHED_SWING_FOOT, "r" if PUSHED_SWING_FOOT == "l" else "l"
+        a, b = mon.contacts[side], mon.contacts[other]
+        if not (a and b and a[-1][1] < 1.0 and b[-1][1] > 200.0):
+            return
+        k = len(a) - 1
+        while k > 0 and a[k - 1][1] < 1.0:
+            k -= 1
+        if a[k][0] < self.looking_since:
+            return     # lifted before we looked: its push time may be past
+        start = a[k][0] + INTO_SINGLE_SUPPORT
+        msg = WrenchStamped()
+        msg.header.frame_id = "base_link"
+        msg.header.stamp.sec = int(start)
+        msg.header.stamp.nanosec = int(round((start - int(start)) * 1e9))
+        msg.wrench.force.y = (1.0 if side == "l" else -1.0) * IMPULSE / PUSH_DURATION
+        self.pub.publish(msg)
+        self.pushed = (start, side, mon.now)
 
 
 def _run(tmp_path, feedback):

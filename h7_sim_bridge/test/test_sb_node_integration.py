@@ -67,10 +67,13 @@ def bridge(tmp_path, request):
         log.close()
 
 
-def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
-    proc, node, ctx, log_path = bridge
+def _watch(bridge):
+    """Record the bridge's /clock [s] and JOINT's /joint_states (stamp [s], position [rad]);
+    returns (clock, states, spin_for(seconds, until=None)), which spins the probe node and
+    fails with the bridge's log if the bridge process died."""
     from rclpy.executors import SingleThreadedExecutor
 
+    proc, node, ctx, log_path = bridge
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     clock, states = [], []
@@ -81,18 +84,25 @@ def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
         JointState, "/joint_states",
         lambda m: states.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec,
                                  m.position[j])), 100)
-    status = {}
-    node.create_subscription(
-        DiagnosticArray, "/diagnostics",
-        lambda m: status.update({v.key: v.value for s in m.status if s.name.endswith("status")
-                                 for v in s.values}), 10)
-    pub = node.create_publisher(JointTrajectory, "/joint_commands", 10)
 
     def spin_for(seconds, until=None):
         end = time.monotonic() + seconds
         while time.monotonic() < end and not (until and until()):
             ex.spin_once(timeout_sec=0.01)
             assert proc.poll() is None, log_path.read_text()
+
+    return clock, states, spin_for
+
+
+def test_lockstep_follows_chunk_and_rejects_bad_ones(bridge):
+    proc, node, ctx, log_path = bridge
+    clock, states, spin_for = _watch(bridge)
+    status = {}
+    node.create_subscription(
+        DiagnosticArray, "/diagnostics",
+        lambda m: status.update({v.key: v.value for s in m.status if s.name.endswith("status")
+                                 for v in s.values}), 10)
+    pub = node.create_publisher(JointTrajectory, "/joint_commands", 10)
 
     # Before any reference the sim free-runs holding the reset pose.
     spin_for(30.0, until=lambda: len(clock) > 50 and pub.get_subscription_count() > 0)
@@ -147,26 +157,9 @@ def test_a_controller_topic_and_a_zero_stamp_start_now_as_in_ros2_control(bridge
     /joint_commands; a zero header.stamp starts the trajectory at once, and coarse points
     (50 ms) with velocities are followed along their spline."""
     proc, node, ctx, log_path = bridge
-    from rclpy.executors import SingleThreadedExecutor
-
-    ex = SingleThreadedExecutor(context=ctx)
-    ex.add_node(node)
-    clock, states = [], []
-    node.create_subscription(Clock, "/clock",
-                             lambda m: clock.append(m.clock.sec + 1e-9 * m.clock.nanosec), 100)
-    j = hd.JOINT_NAMES.index(JOINT)
-    node.create_subscription(
-        JointState, "/joint_states",
-        lambda m: states.append((m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec,
-                                 m.position[j])), 100)
+    clock, states, spin_for = _watch(bridge)
     pub = node.create_publisher(JointTrajectory, CONTROLLER_TOPIC, 10)
     old = node.create_publisher(JointTrajectory, "/joint_commands", 10)
-
-    def spin_for(seconds, until=None):
-        end = time.monotonic() + seconds
-        while time.monotonic() < end and not (until and until()):
-            ex.spin_once(timeout_sec=0.01)
-            assert proc.poll() is None, log_path.read_text()
 
     spin_for(30.0, until=lambda: len(clock) > 50 and pub.get_subscription_count() > 0)
     assert pub.get_subscription_count() == 1 and old.get_subscription_count() == 0
