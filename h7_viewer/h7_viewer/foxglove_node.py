@@ -28,7 +28,7 @@ from walking_common.node_util import run_node
 
 from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
-from trajectory_manager.recorder import RecorderConfig, encoder_for, select_topics
+from trajectory_manager.recorder import RecorderConfig, scene_encoders, select_topics
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.recorder_node import message_class
 
@@ -79,12 +79,10 @@ class FoxgloveServerNode(Node):
         self.scene = None
         if self.config.scene:
             self.scene = scene_mod.h7_scene(self.config.scene_params)
-            for topic, type_name in scene_mod.DERIVED_TOPICS.items():
-                self._encoders[topic] = (scene_mod.encode_tf if type_name == scene_mod.TF_TYPE
-                                         else encoder_for(type_name))
+            self._encoders = scene_encoders()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(self.config.discovery_period, self._discover, clock=steady)
-        self.create_timer(self.config.latch_period, self._send_latched, clock=steady)
+        self.create_timer(self.config.latch_period, self.live.send_latched, clock=steady)
         self.get_logger().info(
             f"Foxglove WebSocket server on ws://{self.config.host}:{self.live.port} "
             f"({len(self.config.topics)} topics"
@@ -145,9 +143,6 @@ class FoxgloveServerNode(Node):
             if self.live.wants_derived(d.topic):
                 self.live.derived(d.topic, scene_mod.DERIVED_TOPICS[d.topic],
                                   self._encoders[d.topic](d.message), d.time_ns)
-
-    def _send_latched(self):
-        self.live.send_latched()
 
     def close(self):
         self.live.close()

@@ -222,6 +222,15 @@ def encoder_for(type_name):
     return encoders[f"{pkg}/msg/{name}"]
 
 
+def scene_encoders():
+    """{derived topic: function message -> CDR bytes} for ``scene.DERIVED_TOPICS``:
+    ``scene.encode_tf`` for the tf2_msgs types (no PyPI typesupport), ``encoder_for`` else."""
+    from . import scene
+
+    return {topic: scene.encode_tf if type_name == scene.TF_TYPE else encoder_for(type_name)
+            for topic, type_name in scene.DERIVED_TOPICS.items()}
+
+
 class BagWriter:
     """Writes one MCAP file; register topics with add_topic, then write() serialized messages.
 

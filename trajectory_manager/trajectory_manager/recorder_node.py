@@ -38,8 +38,8 @@ from walking_common.node_util import run_node
 from . import mcap_schema
 from . import scene as scene_mod
 from .recorder import (
-    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, encoder_for,
-    log_time_ns, resolve_output, select_topics)
+    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, log_time_ns,
+    resolve_output, scene_encoders, select_topics)
 from .recorder_errors import RecorderError
 
 NODE_NAME = "recorder"
@@ -131,9 +131,7 @@ class RecorderNode(Node):
             for topic, type_name in scene_mod.DERIVED_TOPICS.items():
                 self.writer.add_topic(topic, type_name, [
                     latched if topic in scene_mod.LATCHED_TOPICS else QosProfile()])
-                self._scene_encoders[topic] = (scene_mod.encode_tf
-                                               if type_name == scene_mod.TF_TYPE
-                                               else encoder_for(type_name))
+            self._scene_encoders = scene_encoders()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._flush_timer = self.create_timer(
             self.config.writer.flush_period, self._on_flush_timer, clock=steady)
