@@ -6,11 +6,10 @@ back into the dataclass (which validates them).
 """
 
 import dataclasses
-import os
-import sys
 from dataclasses import dataclass
 
 import yaml
+from walking_common.config_files import package_config
 
 from .command import CommandLimits
 from .errors import InvalidParameter
@@ -69,29 +68,10 @@ def build_group(cls, prefix, values):
         raise InvalidParameter(prefix or cls.__name__, kwargs, str(exc)) from exc
 
 
-def share_dir():
-    """Directory holding this package's ``config/`` (source tree, ament index or prefix)."""
-    here = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    candidates = [here]
-    if os.environ.get("AMENT_PREFIX_PATH"):
-        try:
-            from ament_index_python.packages import get_package_share_directory
-
-            candidates.append(get_package_share_directory(PACKAGE_NAME))
-        except Exception:  # noqa: BLE001 - not in the index: try the next place
-            pass
-    candidates.append(os.path.join(sys.prefix, "share", PACKAGE_NAME))
-    for c in candidates:
-        if os.path.isdir(os.path.join(c, "config")):
-            return c
-    return None
-
-
 def config_path(name):
-    """Absolute path of ``config/<name>``, or None if it cannot be found."""
-    d = share_dir()
-    path = os.path.join(d, "config", name) if d else None
-    return path if path and os.path.isfile(path) else None
+    """Absolute path of ``config/<name>`` of this package, or None if it cannot be found
+    (walking_common.config_files.package_config: source tree, ament index, sys.prefix)."""
+    return package_config(PACKAGE_NAME, name)
 
 
 def flatten(tree, prefix=""):
