@@ -6,7 +6,7 @@ from dataclasses import replace
 import numpy as np
 
 from .footprints import Footprint
-from .trajectory import ConnectionState
+from .trajectory import ConnectionState, SwingUnderWay
 
 
 def _derivatives(x, k, dt):
@@ -23,9 +23,12 @@ def _derivatives(x, k, dt):
 def connection_state(traj, time=None):
     """ConnectionState of ``traj`` at ``time`` (default: its next_connection_time).
 
-    The connection happens at mid double support, with both feet planted: the feet of the
-    state are where the trajectory has them, the next swing foot is the one of its second
-    step, and the plan it had for that step is Figure 3b's P.
+    The paper's connection happens at mid double support, with both feet planted: the feet of
+    the state are where the trajectory has them, the next swing foot is the one of its second
+    step, and the plan it had for that step is Figure 3b's P. A ``time`` inside a single
+    support connects inside that step: the state carries the swing under way
+    (SwingUnderWay: its lift-off, planned landing and the swing sole's path to it), the swing
+    foot is the next swing and its planned landing is P.
     """
     if time is None:
         time = traj.next_connection_time
@@ -36,8 +39,10 @@ def connection_state(traj, time=None):
     rel = time - traj.start_time
     phase = None
     for ph in traj.timeline.phases:
-        if ph.kind == "double" and ph.start - 1e-9 <= rel < ph.end - 1e-9:
+        if ph.start - 1e-9 <= rel < ph.end - 1e-9:
             phase = ph
+    if phase is not None and phase.kind == "single":
+        return _inside_step(traj, time, k, rel, phase)
     if phase is None:
         raise ValueError(f"t={time} is not in a double support of the trajectory")
     feet = {s: Footprint(s, float(p[k, 0]), float(p[k, 1]), float(p[k, 3]))
@@ -57,6 +62,31 @@ def connection_state(traj, time=None):
         trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
         planned_q=traj.q[k:],
         upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:])
+
+
+def _inside_step(traj, time, k, rel, phase):
+    """connection_state at sample ``k`` inside the single support ``phase``."""
+    dt = traj.dt
+    side = phase.swing_to.side
+    support = phase.support
+    p = traj.soles[support]
+    feet = {support: Footprint(support, float(p[k, 0]), float(p[k, 1]), float(p[k, 3])),
+            side: phase.swing_from}
+    land = k + int(round((phase.end - rel) / dt))
+    swing = SwingUnderWay(side=side, elapsed=rel - phase.start,
+                          duration=phase.end - phase.start, lift_off=phase.swing_from,
+                          landing=phase.swing_to, path=traj.soles[side][k:land + 1].copy())
+    pos, vel, acc = _derivatives(traj.root_pos, k, dt)
+    rpy, rate, racc = _derivatives(np.unwrap(traj.root_rpy, axis=0), k, dt)
+    q, qd, qdd = _derivatives(traj.q, k, dt)
+    return ConnectionState(
+        time=float(time), root_pos=pos, root_vel=vel, root_acc=acc, root_rpy=rpy,
+        root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd, feet=feet,
+        next_swing=side, previous_next_landing=phase.swing_to,
+        trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
+        planned_q=traj.q[k:],
+        upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:],
+        swing=swing)
 
 
 def _landed_before(traj, i, rel):
@@ -109,8 +139,15 @@ def anchored_to(conn, side, x, y, yaw):
 
     rpy = np.array(conn.root_rpy, float)
     rpy[2] += dyaw
+    swing = conn.swing
+    if swing is not None:
+        path = np.array(swing.path, float)
+        path[:, :2] = path[:, :2] @ rot.T + shift
+        path[:, 3] += dyaw
+        swing = replace(swing, lift_off=footprint(swing.lift_off),
+                        landing=footprint(swing.landing), path=path)
     moved = replace(conn, root_pos=point(conn.root_pos), root_vel=vector(conn.root_vel),
                     root_acc=vector(conn.root_acc), root_rpy=rpy,
                     feet={k: footprint(f) for k, f in conn.feet.items()},
-                    previous_next_landing=footprint(conn.previous_next_landing))
+                    previous_next_landing=footprint(conn.previous_next_landing), swing=swing)
     return moved, (float(x - foot.x), float(y - foot.y), dyaw)

@@ -31,6 +31,8 @@ class Phase:
     support: str = None
     swing_from: Footprint = None
     swing_to: Footprint = None
+    swing_path: np.ndarray = None       # a swing under way at the start (SwingUnderWay.path)
+    swing_planned_to: Footprint = None  # the landing that path goes to
 
 
 @dataclass(frozen=True)
@@ -63,7 +65,7 @@ def stopping_step(footprint, cfg, previous_single_support=0.0):
 
 
 def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=None,
-                   standing_zmp=None):
+                   standing_zmp=None, swing=None):
     """Phases for ``steps`` starting with ``feet`` = {'l': Footprint, 'r': Footprint} planted.
 
     Connecting at mid double support: ``ds_elapsed`` [s] of a double support of
@@ -71,22 +73,31 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
     the other). Starting from standing (``ds_elapsed`` None): the ZMP first moves from between
     the feet (or from ``standing_zmp`` (2,) [m], the standing robot's COM projection, which is
     where its ZMP is) to the support foot during cfg.start_double_support.
+
+    Connecting inside a step: ``swing`` (trajectory.SwingUnderWay) is the single support under
+    way; the first phase is its remainder (it starts ``swing.elapsed`` before 0 and keeps its
+    duration), and ``steps[0]`` gives the landing, which may differ from ``swing.landing``,
+    and the double support after it.
     """
     dt = cfg.dt
     if not steps:
         raise InvalidFootprint("no steps to generate")
     feet = dict(feet)
-    swing = next_swing
+    side = next_swing
     for k, st in enumerate(steps):
-        if st.footprint.side != swing:
+        if st.footprint.side != side:
             raise InvalidFootprint(f"step {k} lands the '{st.footprint.side}' foot but the "
-                                   f"'{swing}' foot is the one to swing")
-        swing = other(swing)
+                                   f"'{side}' foot is the one to swing")
+        side = other(side)
     off = cfg.zmp_offset_x
     phases = []
     support = other(next_swing)
     p_support = sole_centre_zmp(feet[support], off)
-    if ds_elapsed is None:
+    if swing is not None:
+        if swing.side != next_swing:
+            raise InvalidFootprint(f"the '{swing.side}' foot swings, not '{next_swing}'")
+        t = 0.0
+    elif ds_elapsed is None:
         t = _q(cfg.start_double_support, dt)
         mid = 0.5 * (sole_centre_zmp(feet["l"], 0.0) + sole_centre_zmp(feet["r"], 0.0))
         if standing_zmp is not None:
@@ -108,10 +119,20 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
         side = st.footprint.side
         support = other(side)
         p_support = sole_centre_zmp(feet[support], off)
-        ss = _q(st.single_support, dt)
-        phases.append(Phase("single", t, t + ss, p_support, p_support, support=support,
-                            swing_from=feet[side], swing_to=st.footprint))
-        t += ss
+        if k == 0 and swing is not None:
+            start, end = -_q(swing.elapsed, dt), _q(swing.duration, dt) - _q(swing.elapsed, dt)
+            if end < 2 * dt:
+                raise InvalidFootprint(f"connection {swing.elapsed} s into a "
+                                       f"{swing.duration} s single support: it has ended")
+            phases.append(Phase("single", start, end, p_support, p_support, support=support,
+                                swing_from=swing.lift_off, swing_to=st.footprint,
+                                swing_path=swing.path, swing_planned_to=swing.landing))
+            t = end
+        else:
+            ss = _q(st.single_support, dt)
+            phases.append(Phase("single", t, t + ss, p_support, p_support, support=support,
+                                swing_from=feet[side], swing_to=st.footprint))
+            t += ss
         feet[side] = st.footprint
         if not last:
             ds = _q(st.double_support, dt)
@@ -130,7 +151,7 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
             before = phases[-2]
             stop_start = (before.ramp_start + before.ramp_end) / 2
             end = max(t + transfer + dt, _q(stop_start + cfg.stopping_step_duration, dt))
-            if len(steps) == 1 and ds_elapsed is None:
+            if len(steps) == 1 and ds_elapsed is None and swing is None:
                 end = t + _q(cfg.stopping_step_duration, dt)
             phases.append(Phase("double", t, end, p_support, centre, t, t + transfer))
             knots.append(end)
@@ -168,7 +189,10 @@ def sole_trajectories(timeline, feet0, t, cfg):
     The swing foot lifts and lands vertically for cfg.swing_vertical_share of single support,
     moves horizontally along smoothstep5 in between, and rises to cfg.swing_height along
     64 s^3 (1 - s)^3, so it leaves and touches the ground flat with zero velocity and
-    acceleration.
+    acceleration. A swing under way at the start (Phase.swing_path) follows that path, plus
+    the move of its landing (swing_to - swing_planned_to in x, y, yaw) along smoothstep5 from
+    the start to the beginning of the vertical landing: position, velocity and acceleration
+    stay those of the path at the connection, and the foot still lands vertically.
     """
     out = {}
     for side in ("l", "r"):
@@ -181,8 +205,11 @@ def sole_trajectories(timeline, feet0, t, cfg):
             after = t >= ph.end - 1e-9
             pose[after] = [b.x, b.y, 0.0, b.yaw]
             m = (t > ph.start) & (t < ph.end - 1e-9)
-            s = (t[m] - ph.start) / (ph.end - ph.start)
             v = cfg.swing_vertical_share
+            if ph.swing_path is not None:
+                pose[m] = _moved_swing(ph, t[m], v, cfg.dt)
+                continue
+            s = (t[m] - ph.start) / (ph.end - ph.start)
             sh = smoothstep5((s - v) / (1.0 - 2.0 * v))
             dyaw = float(wrap_angle(b.yaw - a.yaw))
             pose[m, 0] = a.x + sh * (b.x - a.x)
@@ -190,4 +217,21 @@ def sole_trajectories(timeline, feet0, t, cfg):
             pose[m, 2] = cfg.swing_height * 64.0 * s ** 3 * (1.0 - s) ** 3
             pose[m, 3] = a.yaw + sh * dyaw
         out[side] = pose
+    return out
+
+
+def _moved_swing(ph, t, vertical_share, dt):
+    """Sole poses (M, 4) of a swing under way (Phase.swing_path, sampled every ``dt`` [s]
+    from 0) at times t [s] before its landing, with the landing moved to ph.swing_to."""
+    path = np.asarray(ph.swing_path, float)
+    i = np.clip(np.round(t / dt).astype(int), 0, path.shape[0] - 1)
+    out = path[i].copy()
+    a, b = ph.swing_planned_to, ph.swing_to
+    delta = np.array([b.x - a.x, b.y - a.y, float(wrap_angle(b.yaw - a.yaw))])
+    if np.any(delta != 0.0):
+        horizontal_end = ph.start + (1.0 - vertical_share) * (ph.end - ph.start)
+        if horizontal_end <= 0.0:
+            raise InvalidFootprint("the swing foot is already landing: its landing cannot move")
+        sh = smoothstep5(t / horizontal_end)[:, None]
+        out[:, [0, 1, 3]] += sh * delta
     return out

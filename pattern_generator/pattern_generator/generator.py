@@ -138,7 +138,8 @@ class PatternGenerator:
             raise ValueError(f"torso_posture must be 3 finite angles, got {torso_posture!r}")
         standing_zmp = self.com_of(connection)[:2] if connection.standing else None
         tl = build_timeline(connection.feet, connection.next_swing, steps, cfg,
-                            connection.ds_elapsed, connection.ds_duration, standing_zmp)
+                            connection.ds_elapsed, connection.ds_duration, standing_zmp,
+                            connection.swing)
         t = sample_times(tl, dt)
         n = t.size
         zmp_des, support = desired_zmp(tl, t)

@@ -95,6 +95,26 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
+class SwingUnderWay:
+    """A single support under way at a connection time (a connection inside a step).
+
+    side: the swinging foot 'l'/'r'; elapsed, duration: time [s] since the lift-off and the
+    whole single support; lift_off, landing: Footprints it left and will land on (the
+    executing plan's); path: (M, 4) the executing trajectory's swing sole x, y, z [m], yaw
+    [rad] in odom from the connection time to the landing, both included (its grid). A new
+    trajectory continues that path exactly and moves the landing by a smooth offset that
+    starts with zero velocity and acceleration (gait.sole_trajectories).
+    """
+
+    side: str
+    elapsed: float
+    duration: float
+    lift_off: object
+    landing: object
+    path: np.ndarray
+
+
+@dataclass(frozen=True)
 class ConnectionState:
     """What a new trajectory must continue at its start time (paper section 2.3).
 
@@ -102,9 +122,12 @@ class ConnectionState:
     root_pos/root_vel/root_acc: (3,) base_link in odom [m, m/s, m/s^2];
     root_rpy/root_rpy_rate/root_rpy_acc: (3,) [rad, rad/s, rad/s^2].
     q/qd/qdd: (36,) joints [rad, rad/s, rad/s^2].
-    feet: {'l': Footprint, 'r': Footprint} planted at t2.
-    next_swing: the foot that swings first in the new trajectory.
-    ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing).
+    feet: {'l': Footprint, 'r': Footprint} planted at t2 (inside a step: the swing foot's
+    lift-off footprint).
+    next_swing: the foot that swings first in the new trajectory (inside a step: the one
+    swinging).
+    ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing or inside
+    a step). swing: the SwingUnderWay when t2 is inside a single support, else None.
     previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
     upper_body_goal: (U,) the executing trajectory's upper-body goal [rad]; planned_q: (M, 36)
     its joints from t2 on (same grid) and upper_body_wave: (M, U) the periodic motion in their
@@ -131,7 +154,8 @@ class ConnectionState:
     upper_body_goal: np.ndarray = None
     planned_q: np.ndarray = None
     upper_body_wave: np.ndarray = None
+    swing: SwingUnderWay = None
 
     @property
     def standing(self):
-        return self.ds_elapsed is None
+        return self.ds_elapsed is None and self.swing is None

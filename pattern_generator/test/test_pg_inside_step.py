@@ -1,0 +1,129 @@
+"""A connection inside a step (issue 17, item 3): the new trajectory continues the swing under
+way exactly, lands where it is told, keeps the ZMP and the validation, and a connection the
+swing can no longer honour is refused."""
+
+import math
+
+import numpy as np
+import pytest
+
+from pattern_generator.connection import anchored_to, connection_state
+from pattern_generator.errors import InvalidFootprint
+from pattern_generator.footprints import Footprint, Step, other
+from pattern_generator.validation import ValidationMargins, validate
+from pg_helpers import forward_steps, walk_pair
+
+DT = 0.005
+
+
+@pytest.fixture(scope="module")
+def walk():
+    gen, _, second = walk_pair(cycle=1.0, length=0.15)
+    return gen, second
+
+
+def _inside(traj, share):
+    """The connection time ``share`` of the way through the trajectory's first single
+    support, on its grid."""
+    ph = next(p for p in traj.timeline.phases if p.kind == "single")
+    return traj.start_time + round((ph.start + share * (ph.end - ph.start)) / DT) * DT
+
+
+def _regenerate(gen, traj, tc, shift=(0.0, 0.0)):
+    conn = connection_state(traj, tc)
+    first = traj.steps[0]
+    f = first.footprint
+    landing = Footprint(f.side, f.x + shift[0], f.y + shift[1], f.yaw)
+    rest = forward_steps({f.side: landing, other(f.side): conn.feet[other(f.side)]},
+                         other(f.side), 1, 0.15, 1.0, cfg=gen.cfg)
+    steps = [Step(landing, first.single_support, first.double_support)] + rest
+    return conn, gen.generate(conn, steps), landing
+
+
+def test_the_state_inside_a_step_carries_the_swing_under_way(walk):
+    _, traj = walk
+    tc = _inside(traj, 0.5)
+    conn = connection_state(traj, tc)
+    side = traj.steps[0].footprint.side
+    assert conn.swing is not None and not conn.standing
+    assert conn.next_swing == side == conn.swing.side
+    assert conn.swing.landing == traj.steps[0].footprint == conn.previous_next_landing
+    k = traj.index_at(tc)
+    np.testing.assert_array_equal(conn.swing.path[0], traj.soles[side][k])
+    assert conn.swing.path[0, 2] > 0.01                     # the foot is in the air
+    assert conn.swing.path[-1, 2] == 0.0                    # the path ends at the landing
+    assert conn.swing.elapsed == pytest.approx(0.5 * conn.swing.duration, abs=DT)
+
+
+@pytest.mark.parametrize("share", [0.2, 0.5, 0.7])
+def test_the_same_landing_continues_the_executing_trajectory(walk, share):
+    gen, traj = walk
+    tc = _inside(traj, share)
+    conn, new, _ = _regenerate(gen, traj, tc)
+    k = traj.index_at(tc)
+    side = conn.swing.side
+    m = conn.swing.path.shape[0]
+    # The swing sole follows the executing path to the landing, sample for sample.
+    np.testing.assert_allclose(new.soles[side][:m], traj.soles[side][k:k + m], atol=1e-12)
+    assert np.abs(new.q[0] - traj.q[k]).max() < 1e-12
+    assert np.abs(new.qd[0] - traj.qd[k]).max() < 1e-4
+    assert new.zmp_error.mean() < 0.5e-3
+    assert validate(new, ValidationMargins()).ok
+
+
+@pytest.mark.parametrize("share", [0.2, 0.5])
+def test_a_moved_landing_is_reached_continuously(walk, share):
+    gen, traj = walk
+    tc = _inside(traj, share)
+    side = traj.steps[0].footprint.side
+    outward = 0.04 if side == "l" else -0.04        # away from the support foot
+    conn, new, landing = _regenerate(gen, traj, tc, (0.02, outward))
+    k = traj.index_at(tc)
+    m = conn.swing.path.shape[0]
+    sole = new.soles[side]
+    # At the connection the swing sole's position is the executing one, and its velocity and
+    # acceleration (central differences through the executing sample before) differ only by
+    # smoothstep5's third-order start: the move begins with zero velocity and acceleration.
+    old = traj.soles[side]
+    np.testing.assert_array_equal(sole[0], old[k])
+    vel = (sole[1] - old[k - 1]) / (2 * DT) - (old[k + 1] - old[k - 1]) / (2 * DT)
+    acc = (sole[1] - old[k + 1]) / DT ** 2
+    assert np.abs(vel).max() < 2e-3 and np.abs(acc).max() < 0.5
+    np.testing.assert_allclose(sole[m - 1], [landing.x, landing.y, 0.0, landing.yaw],
+                               atol=1e-12)
+    # It comes down vertically: the last vertical share of the swing has no horizontal move.
+    v = gen.cfg.swing_vertical_share
+    tail = int(round(v * conn.swing.duration / DT)) - 1
+    assert np.ptp(sole[m - tail:m, :2], axis=0).max() < 1e-9
+    # The joints splice, the ZMP follows, and the trajectory is valid.
+    assert np.abs(new.q[0] - traj.q[k]).max() < 1e-12
+    assert np.abs(new.qd[0] - traj.qd[k]).max() < 1e-2
+    assert new.zmp_error.mean() < 3e-3
+    assert validate(new, ValidationMargins()).ok
+    # The support foot does not move.
+    sup = other(side)
+    np.testing.assert_allclose(new.soles[sup][:m], traj.soles[sup][k:k + m], atol=1e-12)
+
+
+def test_a_landing_cannot_move_once_the_foot_comes_down(walk):
+    gen, traj = walk
+    v = gen.cfg.swing_vertical_share
+    tc = _inside(traj, 1.0 - v / 2)
+    with pytest.raises(InvalidFootprint, match="already landing"):
+        _regenerate(gen, traj, tc, (0.03, 0.0))
+    _, same, _ = _regenerate(gen, traj, tc)                 # unchanged: still continued
+    assert same.zmp_error.mean() < 1e-3
+
+
+def test_anchoring_moves_the_swing_with_the_state(walk):
+    _, traj = walk
+    conn = connection_state(traj, _inside(traj, 0.5))
+    sup = other(conn.swing.side)
+    f = conn.feet[sup]
+    moved, _ = anchored_to(conn, sup, f.x + 0.01, f.y - 0.02, f.yaw + math.radians(1.0))
+    c, s = math.cos(math.radians(1.0)), math.sin(math.radians(1.0))
+    rel0 = conn.swing.path[:, :2] - [f.x, f.y]
+    rel1 = moved.swing.path[:, :2] - [f.x + 0.01, f.y - 0.02]
+    np.testing.assert_allclose(rel1, rel0 @ np.array([[c, -s], [s, c]]).T, atol=1e-12)
+    assert moved.swing.landing.yaw == pytest.approx(conn.swing.landing.yaw + math.radians(1.0))
+    assert moved.swing.lift_off == moved.feet[conn.swing.side]
