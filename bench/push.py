@@ -16,7 +16,8 @@ Each trial restores the simulator state saved at the push time of one unpushed r
 
 Controllers: ``open_loop`` (every feedback off, the sole feedback too), ``balancer`` (the
 Online Balancer), ``balancer_model_error`` (the balancer on a simulator with
-``model_error: realistic``, seed 1).
+``model_error: realistic``, seed 1), ``step_adjustment`` (the balancer, and the next landing
+moved toward the capture point after a push: bench/step_recovery.py).
 
 --json prints one object: {"controllers": {name: {"min_survived_Ns", "by_direction",
 "by_phase"}}} with by_phase a list of {"phase", "forward", "backward", "left", "right"}.
@@ -33,6 +34,7 @@ from dataclasses import replace
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from step_recovery import StepRecovery  # noqa: E402
 from walk_reference import walk_reference  # noqa: E402
 
 from h7_sim_bridge.config import SimConfig  # noqa: E402
@@ -58,7 +60,7 @@ def controller_config(name, gains=None):
     if name == "open_loop":
         return SimConfig(balancer=BalancerGains(enabled=False),
                          sole_feedback=SoleFeedbackGains(gain=0.0))
-    if name == "balancer":
+    if name in ("balancer", "step_adjustment"):
         return SimConfig(balancer=balancer)
     if name == "balancer_model_error":
         return SimConfig(balancer=balancer, model_error=preset("realistic", seed=1))
@@ -70,6 +72,7 @@ class Player:
 
     def __init__(self, controller, ref, push_ticks, gains=None):
         self.ref = ref
+        self.recovery = None
         self.sim = PyBulletBackend(controller_config(controller, gains))
         self.sim.reset()
         self.tokens = {}
@@ -82,22 +85,28 @@ class Player:
             if k % CHECK_EVERY == 0 and self.sim.observe().fall.fallen:
                 self.nominal_fell = k * ref.dt
                 break
+        if controller == "step_adjustment":
+            self.recovery = StepRecovery(ref)
 
     def _tick(self, k):
-        r = self.ref
-        k = min(k, r.n_ticks - 1)
+        r = self.ref if self.recovery is None else self.recovery
+        k = min(k, self.ref.n_ticks - 1)
         self.sim.set_joint_references(r.q[k], r.dq[k])
-        z = r.zmp_in_base[k]
+        z = r.zmp_in_base[k] if self.recovery is None else r.zmp[k]
         self.sim.set_zmp_reference(None if np.isnan(z[0]) else z)
         self.sim.step()
 
     def survives(self, tick, direction, impulse):
         """True if the push of ``impulse`` [N s] at ``tick`` leaves the robot standing."""
         self.sim.restore_state(self.tokens[tick])
+        if self.recovery is not None:
+            self.recovery.reset()
         force = np.asarray(DIRECTIONS[direction]) * impulse / PUSH_DURATION
         self.sim.apply_push(PUSH_LINK, force, duration=PUSH_DURATION)
         for k in range(tick, tick + int(WINDOW / self.ref.dt)):
             self._tick(k)
+            if self.recovery is not None and self.sim.balancer_output is not None:
+                self.recovery.check(k + 1, self.sim.balancer_output.dcm_error)
             if k % CHECK_EVERY == 0 and self.sim.observe().fall.fallen:
                 return False
         return not self.sim.observe().fall.fallen

@@ -76,6 +76,14 @@ def walk_reference(vx=0.15, vy=0.0, wz=0.0, step_cycle=1.0, walk_time=10.0, star
         conn = connection_state(traj)
     end = trajs[-1].end_time + tail
     t = dt * np.arange(int(round(end / dt)) + 1)
+    q, dq, zmp, support = sample_references(trajs, t)
+    return WalkReference(dt, q, dq, zmp, support, tuple(trajs))
+
+
+def sample_references(trajs, t):
+    """The servo references of the chain ``trajs`` (each starting where the one before is
+    left) at times ``t`` (M,) [s]: q, dq (M, 36), zmp_in_base (M, 3) (NaN before the first,
+    the reset pose there), support (M,); after the last one its final pose is held."""
     q = np.tile(hd.reset_pose_array(), (t.size, 1))
     dq = np.zeros_like(q)
     zmp = np.full((t.size, 3), np.nan)
@@ -91,4 +99,4 @@ def walk_reference(vx=0.15, vy=0.0, wz=0.0, step_cycle=1.0, walk_time=10.0, star
         world = np.concatenate([tr.zmp_desired[i], np.zeros((i.size, 1))], axis=1)
         zmp[rows] = np.einsum("kji,kj->ki", tr.root_rot[i], world - tr.root_pos[i])
         support[rows] = tr.support[i]
-    return WalkReference(dt, q, dq, zmp, support, tuple(trajs))
+    return q, dq, zmp, support

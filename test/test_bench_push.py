@@ -45,3 +45,32 @@ def test_limit_search_finds_the_largest_survived_impulse(limit):
 
 def test_limit_search_stops_at_the_cap():
     assert push._limit(lambda j: True, 1.0) == pytest.approx(push.MAX_IMPULSE)
+
+
+def test_a_push_mid_single_support_moves_the_landing_toward_it():
+    """bench/step_recovery.py on the push bench's walk: a push to the right while the right
+    foot swings moves that foot's landing to the right, from a connection inside the step;
+    the reference before the connection is the unpushed walk's."""
+    ref = walk_reference(walk_time=8.0)
+    t0 = ref.single_support_starts()[push.STEP_INDEX]
+    assert ref.support[t0] == 1                     # the left foot supports, the right swings
+    tick = int(t0 + 0.4 / ref.dt)
+    player = push.Player("step_adjustment", ref, {tick})
+    rec = player.recovery
+    assert player.survives(tick, "right", 20.0)
+    assert rec.adjusted_landings, "no landing was moved"
+    landing_time, shift = rec.adjusted_landings[0]
+    assert shift[1] < -0.005 and abs(shift[0]) < abs(shift[1])
+    # The first adjustment connected inside the right foot's swing, before its landing.
+    adjusted = next(tr for tr in rec.trajs if tr.start_time > t0 * ref.dt)
+    assert t0 * ref.dt < adjusted.start_time < landing_time
+    k = int(round(adjusted.start_time / ref.dt))
+    np.testing.assert_array_equal(rec.q[:k], ref.q[:k])
+    assert np.abs(rec.q[k:] - ref.q[k:]).max() > 1e-3
+    # It lands the right foot where the planned landing was, moved by the shift.
+    planned = ref.trajectories[[tr.start_time for tr in ref.trajectories].index(
+        max(tr.start_time for tr in ref.trajectories if tr.start_time <= adjusted.start_time))]
+    assert adjusted.steps[0].footprint.side == "r"
+    old = planned.steps[0].footprint
+    new = adjusted.steps[0].footprint
+    assert (new.x - old.x, new.y - old.y) == pytest.approx(tuple(shift), abs=1e-9)
