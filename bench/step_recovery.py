@@ -7,11 +7,14 @@ point relative to the stance sole, from leg kinematics and the IMU) is read ever
 generated that connects to the executing one ``LEAD`` [s] later, inside the current step
 (connection.connection_state: the swing foot keeps its path, position and velocity, and its
 landing moves) or in the double support after a landing (the next landing moves). The landing
-goes to the capture point (footprint_planner.step_adjustment, limited for reachability), the
-landings after it move with it, and the stop stays. The trajectory is validated; a refused
+goes to the capture point (footprint_planner.step_adjustment, limited for reachability); the
+desired ZMP on it stays where the plan had it (inside the moved sole), and the landings after
+it and the stop stay. The trajectory is validated; a refused
 one is tried again with half the shift (twice), else nothing changes. The walk then continues
 from it as the nodes chain trajectories (bench/refusals.Chain at each next connection time).
-At most one adjustment per landing.
+While the foot swings, the landing is adjusted again (every ``REFINE_PERIOD``) when the DCM
+error asks for a move at least ``min_shift`` different from the last, always from the unpushed
+plan's landing.
 
 ``LEAD`` stands in for the time the system needs to answer (generation takes 7-9 ms of CPU
 here; the bench's simulator waits for it).
@@ -32,6 +35,7 @@ from footprint_planner.step_adjustment import (StepAdjustmentSettings, adjusted_
 from pattern_generator.connection import connection_state
 from pattern_generator.errors import PatternGeneratorError
 from pattern_generator.footprints import Footprint, other
+from pattern_generator.gait import sole_centre_zmp
 from pattern_generator.validation import ValidationMargins, validate
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -43,7 +47,17 @@ from h7_sim_bridge.walking_demo import Segment  # noqa: E402
 LEAD = 0.02          # [s] from the detection to the connection of the adjusted trajectory
 CHECK_TICKS = 5      # [ticks] DCM check period
 HALVINGS = 2         # a refused adjustment is tried with half the shift this often
+REFINE_PERIOD = 0.05  # [s] an adjusted landing is looked at again this often until it lands
 WALK = Segment(30.0, 0.15, 0.0, 0.0, 1.0)
+
+
+def _inside_sole(point, sole, reach):
+    """``point`` (2,) [m, odom] moved into the rectangle of half sizes ``reach`` (2,) [m]
+    about ``sole``'s centre (a Footprint), along the sole's axes."""
+    c, s = math.cos(sole.yaw), math.sin(sole.yaw)
+    rot = np.array([[c, -s], [s, c]])
+    local = np.clip(rot.T @ (np.asarray(point, float) - sole.xy), -reach, reach)
+    return sole.xy + rot @ local
 
 
 def _on_grid(t, dt):
@@ -71,7 +85,8 @@ class StepRecovery:
         self.trajs = list(self.ref.trajectories)
         self.q, self.dq = self.ref.q.copy(), self.ref.dq.copy()
         self.zmp = self.ref.zmp_in_base.copy()
-        self.adjusted_landings = []   # (time of the landing [s], shift (2,) [m])
+        self.adjusted_landings = []   # (time of the landing [s], shift (2,) [m]), the last
+        self._original = {}           # landing time [s] -> the unpushed plan's Footprint
         self._blocked_until = -math.inf
         self._chain.planner = copy.deepcopy(self._planner)
 
@@ -109,11 +124,16 @@ class StepRecovery:
         if plan is None:
             return False
         k0, support, landing_time = plan
-        steps = list(traj.steps[k0:])
-        old = steps[0].footprint
+        key = round(landing_time, 6)
+        old = self._original.setdefault(key, traj.steps[k0].footprint)
+        steps = [replace(traj.steps[k0], footprint=old, zmp=None)] + list(traj.steps[k0 + 1:])
         land, shift = adjusted_landing(
             (support.x, support.y, support.yaw), (old.x, old.y, old.yaw), old.side,
             dcm_error, landing_time - tc, self.settings, self.limits, self.geometry)
+        last = self.adjusted_landings[-1][1] if (
+            self.adjusted_landings and self.adjusted_landings[-1][0] == key) else np.zeros(2)
+        if np.hypot(*(shift - last)) < self.settings.min_shift:
+            return False
         for _ in range(HALVINGS + 1):
             if np.hypot(*shift) < 1e-4:
                 return False
@@ -129,8 +149,11 @@ class StepRecovery:
         rows = t >= tc - 1e-9
         q, dq, zmp, _ = sample_references(chain, t[rows])
         self.q[rows], self.dq[rows], self.zmp[rows] = q, dq, zmp
-        self.adjusted_landings.append((landing_time, shift))
-        self._blocked_until = landing_time
+        if self.adjusted_landings and self.adjusted_landings[-1][0] == key:
+            self.adjusted_landings[-1] = (key, shift)
+        else:
+            self.adjusted_landings.append((key, shift))
+        self._blocked_until = tc + REFINE_PERIOD
         return True
 
     def _plan(self, traj, conn):
@@ -152,14 +175,18 @@ class StepRecovery:
         return None
 
     def _generate(self, conn, steps, shift, dyaw):
-        """The trajectory from ``conn`` with every landing of ``steps`` moved by ``shift``
-        (2,) [m] (the first also turned by ``dyaw``), or None when refused."""
-        moved = []
-        for k, st in enumerate(steps):
-            f = st.footprint
-            moved.append(replace(st, footprint=Footprint(
-                f.side, float(f.x + shift[0]), float(f.y + shift[1]),
-                float(f.yaw + (dyaw if k == 0 else 0.0)))))
+        """The trajectory from ``conn`` with the first landing of ``steps`` moved by ``shift``
+        (2,) [m] and turned by ``dyaw`` [rad], or None when refused. The desired ZMP on that
+        foot stays where the plan had it, as far as the moved sole (less the edge margin)
+        allows, and the landings after it stay: the reference motion is the plan's, and the
+        moved foot widens the support where the pushed robot goes."""
+        first = steps[0]
+        f = first.footprint
+        land = Footprint(f.side, float(f.x + shift[0]), float(f.y + shift[1]),
+                         float(f.yaw + dyaw))
+        zmp = _inside_sole(sole_centre_zmp(f, self._chain.gen.cfg.zmp_offset_x), land,
+                           ankle_reach(self.geometry, self.settings))
+        moved = [replace(first, footprint=land, zmp=tuple(zmp))] + list(steps[1:])
         kwargs = self._chain.inputs(self.walk)
         try:
             tr = self._chain.gen.generate(conn, moved, **kwargs)

@@ -29,6 +29,8 @@ from .geometry import compose, relative
 from .limits import clamp_landing
 
 GRAVITY = 9.81
+#: Peak second derivative of smoothstep5 over [0, 1] (10 sqrt(3) / 3 at s = 1/2 -+ sqrt(3)/6).
+SMOOTHSTEP5_PEAK_ACCEL = 10.0 * math.sqrt(3.0) / 3.0
 
 
 @dataclass(frozen=True)
@@ -38,18 +40,22 @@ class StepAdjustmentSettings:
     height (omega = sqrt(g / com_height)); edge_margin [m]: the ZMP's reach stops this far
     inside the sole; max_shift [m]: the largest move before the reachability limits;
     min_time_to_landing [s]: a landing nearer than this is not moved (the swing foot is
-    already coming down)."""
+    already coming down); max_swing_accel [m/s^2]: the move is at most what the swing foot
+    can add in the time left at this peak horizontal acceleration (smoothstep5's peak is
+    SMOOTHSTEP5_PEAK_ACCEL shift / T^2): a faster move of the swing leg pushes the torso
+    more than the ZMP can take back from a connection state that is fixed."""
 
     min_shift: float = 0.01
-    gain: float = 1.0
+    gain: float = 0.5
     com_height: float = 0.75
     edge_margin: float = 0.025
     max_shift: float = 0.25
     min_time_to_landing: float = 0.08
+    max_swing_accel: float = 4.0
 
     def __post_init__(self):
         for name in ("min_shift", "gain", "com_height", "edge_margin", "max_shift",
-                     "min_time_to_landing"):
+                     "min_time_to_landing", "max_swing_accel"):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0.0):
                 raise InvalidParameter(name, v, "must be a finite number >= 0")
@@ -82,8 +88,10 @@ def capture_shift(dcm_error, time_to_landing, support_yaw, settings, geometry):
     excess = np.sign(local) * np.maximum(np.abs(local) - ankle_reach(geometry, settings), 0.0)
     shift = rot @ (settings.gain * excess * math.exp(settings.omega * time_to_landing))
     n = float(np.hypot(*shift))
-    if n > settings.max_shift:
-        shift = shift * (settings.max_shift / n)
+    longest = min(settings.max_shift,
+                  settings.max_swing_accel * time_to_landing ** 2 / SMOOTHSTEP5_PEAK_ACCEL)
+    if n > longest:
+        shift = shift * (longest / n)
     return shift
 
 

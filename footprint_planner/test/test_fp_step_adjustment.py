@@ -2,6 +2,7 @@
 pendulum's growth until the landing, and never past the reachability limits."""
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -43,13 +44,26 @@ def test_an_error_within_the_ankles_reach_moves_nothing():
 def test_the_excess_grows_with_the_pendulum_until_the_landing():
     reach = ankle_reach(GEOM, SET)
     e_local = np.array([0.0, reach[1] + 0.01])          # 1 cm beyond, towards the left
+    whole = replace(SET, gain=1.0, max_swing_accel=1e3)
     for t in (0.1, 0.3):
-        shift = _local(capture_shift(_odom(e_local), t, SUPPORT[2], SET, GEOM))
-        assert shift == pytest.approx([0.0, 0.01 * math.exp(SET.omega * t)], abs=1e-12)
+        shift = _local(capture_shift(_odom(e_local), t, SUPPORT[2], whole, GEOM))
+        assert shift == pytest.approx([0.0, 0.01 * math.exp(whole.omega * t)], abs=1e-12)
+        half = _local(capture_shift(_odom(e_local), t, SUPPORT[2], replace(whole, gain=0.5),
+                                    GEOM))
+        assert half == pytest.approx(shift / 2, abs=1e-12)
     # Backwards in the sole frame gives a backward shift, forward a forward one.
     for sign in (-1.0, 1.0):
         e = _odom(np.array([sign * (reach[0] + 0.02), 0.0]))
         assert np.sign(_local(capture_shift(e, 0.2, SUPPORT[2], SET, GEOM))[0]) == sign
+
+
+def test_a_late_move_is_cut_to_what_the_swing_foot_can_do():
+    e = _odom(np.array([0.0, 0.3]))
+    for t in (0.1, 0.2, 0.4):
+        shift = capture_shift(e, t, SUPPORT[2], SET, GEOM)
+        cap = min(SET.max_shift, SET.max_swing_accel * t * t / (10 * math.sqrt(3) / 3))
+        assert np.hypot(*shift) == pytest.approx(cap, rel=1e-12)
+        assert _local(shift)[1] > 0 and abs(_local(shift)[0]) < 1e-12
 
 
 def test_no_move_when_the_landing_is_too_near_or_the_error_is_not_finite():

@@ -40,17 +40,24 @@ class Footprint:
 @dataclass(frozen=True)
 class Step:
     """One step: the swing foot lands on ``footprint`` after ``single_support`` [s], then both
-    feet are on the ground for ``double_support`` [s]."""
+    feet are on the ground for ``double_support`` [s]. ``zmp``: (2,) [m, odom] where the
+    desired ZMP sits while that foot supports, default (None) its sole centre (moved
+    GeneratorConfig.zmp_offset_x forward); a landing moved after a push keeps the ZMP of the
+    plan it replaces this way."""
 
     footprint: Footprint
     single_support: float
     double_support: float
+    zmp: tuple = None
 
     def __post_init__(self):
         for name in ("single_support", "double_support"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0):
                 raise InvalidFootprint(f"step {name} must be a positive duration, got {v}")
+        if self.zmp is not None and not (np.shape(self.zmp) == (2,)
+                                         and np.all(np.isfinite(self.zmp))):
+            raise InvalidFootprint(f"step zmp must be 2 finite coordinates, got {self.zmp!r}")
 
 
 def wrap_angle(a):

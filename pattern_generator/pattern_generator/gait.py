@@ -12,6 +12,9 @@ from .footprints import Footprint, Step, other, wrap_angle
 from .profiles import smoothstep5
 
 DOUBLE, LEFT_SUPPORT, RIGHT_SUPPORT = 0, 1, 2
+#: [s] A landing moved with less than this left before the vertical landing begins moves over
+#: the rest of the swing instead (sole_trajectories).
+LATE_MOVE = 0.05
 
 
 @dataclass(frozen=True)
@@ -90,9 +93,11 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
                                    f"'{side}' foot is the one to swing")
         side = other(side)
     off = cfg.zmp_offset_x
+    # Where the desired ZMP sits while each foot supports (Step.zmp, else the sole centre).
+    zmp_at = {s: sole_centre_zmp(feet[s], off) for s in ("l", "r")}
     phases = []
     support = other(next_swing)
-    p_support = sole_centre_zmp(feet[support], off)
+    p_support = zmp_at[support]
     if swing is not None:
         if swing.side != next_swing:
             raise InvalidFootprint(f"the '{swing.side}' foot swings, not '{next_swing}'")
@@ -108,7 +113,7 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
         if remaining <= 0:
             raise InvalidFootprint(f"connection after the end of double support "
                                    f"({ds_elapsed} of {ds_duration} s)")
-        p_from = sole_centre_zmp(feet[next_swing], off)
+        p_from = zmp_at[next_swing]
         phases.append(Phase("double", 0.0, remaining, p_from, p_support,
                             remaining - _q(ds_duration, dt), remaining))
         t = remaining
@@ -118,7 +123,7 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
         last = k == len(steps) - 1
         side = st.footprint.side
         support = other(side)
-        p_support = sole_centre_zmp(feet[support], off)
+        p_support = zmp_at[support]
         if k == 0 and swing is not None:
             start, end = -_q(swing.elapsed, dt), _q(swing.duration, dt) - _q(swing.elapsed, dt)
             if end < 2 * dt:
@@ -134,9 +139,11 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
                                 swing_from=feet[side], swing_to=st.footprint))
             t += ss
         feet[side] = st.footprint
+        zmp_at[side] = (sole_centre_zmp(st.footprint, off) if st.zmp is None
+                        else np.asarray(st.zmp, float))
         if not last:
             ds = _q(st.double_support, dt)
-            p_next = sole_centre_zmp(feet[side], off)
+            p_next = zmp_at[side]
             phases.append(Phase("double", t, t + ds, p_support, p_next, t, t + ds))
             knots.append(t + _q(ds / 2, dt))
             knot_feet.append(dict(feet))
@@ -191,8 +198,9 @@ def sole_trajectories(timeline, feet0, t, cfg):
     64 s^3 (1 - s)^3, so it leaves and touches the ground flat with zero velocity and
     acceleration. A swing under way at the start (Phase.swing_path) follows that path, plus
     the move of its landing (swing_to - swing_planned_to in x, y, yaw) along smoothstep5 from
-    the start to the beginning of the vertical landing: position, velocity and acceleration
-    stay those of the path at the connection, and the foot still lands vertically.
+    the start to the beginning of the vertical landing (to the touch-down when that leaves
+    less than LATE_MOVE): position, velocity and acceleration stay those of the path at the
+    connection.
     """
     out = {}
     for side in ("l", "r"):
@@ -230,8 +238,10 @@ def _moved_swing(ph, t, vertical_share, dt):
     delta = np.array([b.x - a.x, b.y - a.y, float(wrap_angle(b.yaw - a.yaw))])
     if np.any(delta != 0.0):
         horizontal_end = ph.start + (1.0 - vertical_share) * (ph.end - ph.start)
-        if horizontal_end <= 0.0:
-            raise InvalidFootprint("the swing foot is already landing: its landing cannot move")
+        if horizontal_end < LATE_MOVE:
+            # Too late for the vertical landing: the move takes the rest of the swing and
+            # still ends with zero velocity and acceleration at the touch-down.
+            horizontal_end = ph.end
         sh = smoothstep5(t / horizontal_end)[:, None]
         out[:, [0, 1, 3]] += sh * delta
     return out

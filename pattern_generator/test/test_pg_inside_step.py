@@ -105,14 +105,19 @@ def test_a_moved_landing_is_reached_continuously(walk, share):
     np.testing.assert_allclose(new.soles[sup][:m], traj.soles[sup][k:k + m], atol=1e-12)
 
 
-def test_a_landing_cannot_move_once_the_foot_comes_down(walk):
+def test_a_late_move_takes_the_rest_of_the_swing_and_a_finished_one_is_refused(walk):
     gen, traj = walk
     v = gen.cfg.swing_vertical_share
-    tc = _inside(traj, 1.0 - v / 2)
-    with pytest.raises(InvalidFootprint, match="already landing"):
-        _regenerate(gen, traj, tc, (0.03, 0.0))
-    _, same, _ = _regenerate(gen, traj, tc)                 # unchanged: still continued
-    assert same.zmp_error.mean() < 1e-3
+    tc = _inside(traj, 1.0 - v / 2)                     # the foot is coming down
+    conn, new, landing = _regenerate(gen, traj, tc, (0.01, 0.0))
+    side, m = conn.swing.side, conn.swing.path.shape[0]
+    x = new.soles[side][:m, 0]
+    assert x[-1] == pytest.approx(landing.x, abs=1e-12)
+    assert np.all(np.diff(x) >= -1e-12) and x[m - 2] < landing.x - 1e-6   # to the end
+    assert new.soles[side][m - 1, 2] == 0.0
+    ph = next(p for p in traj.timeline.phases if p.kind == "single")
+    with pytest.raises(InvalidFootprint, match="has ended"):
+        _regenerate(gen, traj, traj.start_time + ph.end - DT, (0.01, 0.0))
 
 
 def test_anchoring_moves_the_swing_with_the_state(walk):
