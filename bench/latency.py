@@ -3,11 +3,14 @@ first executed motion that reflects it, over random command changes, in simulate
 in steps.
 
     python bench/latency.py [--changes 12] [--seed 1] [--png out.png] [--json]
+                            [--regeneration-period 0.2]
 
 The planner plans from the command in force when the generator's plan request reaches it, so
 (a) is the time to the next plan request after the change; (b) is the start time t2 of the
 first accepted trajectory planned after the change (where it takes over and its first step
 carries the new command). The paper's bound: one step cycle plus the generation budget.
+``--regeneration-period`` sets the trajectory manager's ``regeneration_period`` (default 0:
+once per step, as in the paper).
 """
 
 import argparse
@@ -68,15 +71,18 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--png", default=None)
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--regeneration-period", type=float, default=0.0)
     args = parser.parse_args(argv)
     schedule, duration = schedule_for(args.seed, args.changes)
-    probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"))
+    probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"),
+                             manager_params={"regeneration_period": args.regeneration_period})
     rows = measure(probe)
     a = [r["footprint_latency_s"] for r in rows if r["footprint_latency_s"] is not None]
     b = [r["motion_latency_s"] for r in rows if r["motion_latency_s"] is not None]
     within = [r["motion_latency_s"] <= r["bound_s"] + 1e-9 for r in rows
               if r["motion_latency_s"] is not None]
     out = {
+        "regeneration_period": args.regeneration_period,
         "changes": len(rows), "fell": probe.fell(),
         "footprint_latency_s_median": float(np.median(a)) if a else None,
         "footprint_latency_s_max": float(np.max(a)) if a else None,

@@ -47,8 +47,9 @@ def connection_state(traj, time=None):
         raise ValueError(f"t={time} is not in a double support of the trajectory")
     feet = {s: Footprint(s, float(p[k, 0]), float(p[k, 1]), float(p[k, 3]))
             for s, p in traj.soles.items()}
-    step_index = next(i for i, st in enumerate(traj.steps)
-                      if traj.timeline.phases and _landed_before(traj, i, rel)) + 1
+    # The step after the last landed one (the first step in the double support before it).
+    step_index = next((i for i, st in enumerate(traj.steps)
+                       if traj.timeline.phases and _landed_before(traj, i, rel)), -1) + 1
     nxt = traj.steps[step_index] if step_index < len(traj.steps) else None
     pos, vel, acc = _derivatives(traj.root_pos, k, dt)
     rpy, rate, racc = _derivatives(np.unwrap(traj.root_rpy, axis=0), k, dt)
@@ -58,6 +59,7 @@ def connection_state(traj, time=None):
         root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd, feet=feet,
         next_swing=(nxt.footprint.side if nxt is not None else traj.steps[-1].footprint.side),
         ds_elapsed=rel - phase.ramp_start, ds_duration=phase.ramp_end - phase.ramp_start,
+        ds_zmp_from=np.array(phase.zmp_from, float),
         previous_next_landing=nxt.footprint if nxt is not None else None,
         trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
         planned_q=traj.q[k:],
@@ -149,5 +151,7 @@ def anchored_to(conn, side, x, y, yaw):
     moved = replace(conn, root_pos=point(conn.root_pos), root_vel=vector(conn.root_vel),
                     root_acc=vector(conn.root_acc), root_rpy=rpy,
                     feet={k: footprint(f) for k, f in conn.feet.items()},
-                    previous_next_landing=footprint(conn.previous_next_landing), swing=swing)
+                    previous_next_landing=footprint(conn.previous_next_landing), swing=swing,
+                    ds_zmp_from=(None if conn.ds_zmp_from is None
+                                 else rot @ np.asarray(conn.ds_zmp_from, float) + shift))
     return moved, (float(x - foot.x), float(y - foot.y), dyaw)

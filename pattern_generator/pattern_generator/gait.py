@@ -68,7 +68,7 @@ def stopping_step(footprint, cfg, previous_single_support=0.0):
 
 
 def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=None,
-                   standing_zmp=None, swing=None):
+                   standing_zmp=None, swing=None, ds_zmp_from=None):
     """Phases for ``steps`` starting with ``feet`` = {'l': Footprint, 'r': Footprint} planted.
 
     Connecting at mid double support: ``ds_elapsed`` [s] of a double support of
@@ -80,7 +80,9 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
     Connecting inside a step: ``swing`` (trajectory.SwingUnderWay) is the single support under
     way; the first phase is its remainder (it starts ``swing.elapsed`` before 0 and keeps its
     duration), and ``steps[0]`` gives the landing, which may differ from ``swing.landing``,
-    and the double support after it.
+    and the double support after it. ``ds_zmp_from`` (2,) [m]: where the desired ZMP of the
+    double support under way started (default: the next swing foot's), e.g. the standing
+    robot's COM projection inside a start from standing.
     """
     dt = cfg.dt
     if not steps:
@@ -113,7 +115,7 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
         if remaining <= 0:
             raise InvalidFootprint(f"connection after the end of double support "
                                    f"({ds_elapsed} of {ds_duration} s)")
-        p_from = zmp_at[next_swing]
+        p_from = zmp_at[next_swing] if ds_zmp_from is None else np.asarray(ds_zmp_from, float)
         phases.append(Phase("double", 0.0, remaining, p_from, p_support,
                             remaining - _q(ds_duration, dt), remaining))
         t = remaining
@@ -155,8 +157,11 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
             centre = 0.5 * (sole_centre_zmp(feet["l"], 0.0) + sole_centre_zmp(feet["r"], 0.0))
             # The stopping step lasts cfg.stopping_step_duration from the mid double support
             # before it; what its single support and ZMP transfer leave is rest.
-            before = phases[-2]
-            stop_start = (before.ramp_start + before.ramp_end) / 2
+            if len(phases) >= 2:
+                before = phases[-2]
+                stop_start = (before.ramp_start + before.ramp_end) / 2
+            else:                      # a stop landed by the swing under way: from lift-off
+                stop_start = phases[0].start
             end = max(t + transfer + dt, _q(stop_start + cfg.stopping_step_duration, dt))
             if len(steps) == 1 and ds_elapsed is None and swing is None:
                 end = t + _q(cfg.stopping_step_duration, dt)

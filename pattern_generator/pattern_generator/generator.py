@@ -139,7 +139,7 @@ class PatternGenerator:
         standing_zmp = self.com_of(connection)[:2] if connection.standing else None
         tl = build_timeline(connection.feet, connection.next_swing, steps, cfg,
                             connection.ds_elapsed, connection.ds_duration, standing_zmp,
-                            connection.swing)
+                            connection.swing, connection.ds_zmp_from)
         t = sample_times(tl, dt)
         n = t.size
         zmp_des, support = desired_zmp(tl, t)

@@ -63,6 +63,12 @@ class PlanRequest:
     sent: float
     #: how the plan was anchored (trajectory_info values: measured_soles, sole_correction_*)
     anchoring: dict = None
+    #: inside a step: the planner's time of that step (the plan request's stamp) [s], when
+    #: its foot lands [s] (the plan's landing times move there) and when that step began as
+    #: the timing of the plan counts it (mid double support before it) [s]; None at a t2
+    plan_time: float = None
+    landing_time: float = None
+    step_start: float = None
 
 
 @dataclass(frozen=True)
@@ -190,6 +196,24 @@ def steps_from_plan(footprints, t2, cfg, ds_share):
     return steps
 
 
+def inside_step(traj, t2):
+    """When the foot of the step under way at ``t2`` [s] lands [s], if ``t2`` is inside that
+    step (in its single support, or in the double support before it that ``traj`` starts
+    with); None when ``t2`` is after its landing (a step's connection time)."""
+    first = next((ph for ph in traj.timeline.phases if ph.kind == "single"), None)
+    if first is None or t2 - traj.start_time >= first.end - 1e-9:
+        return None
+    return traj.start_time + first.end
+
+
+def retimed(footprints, landing_time):
+    """Footprints [(Footprint, landing time [s])] with every landing time moved so that the
+    first is ``landing_time`` [s] (a step re-planned while its foot swings lands when it
+    was going to)."""
+    shift = landing_time - footprints[0][1]
+    return [(fp, t + shift) for fp, t in footprints]
+
+
 def publish_indices(traj, period):
     """Sample indices of ``traj`` sent on /walking/joint_trajectory: every
     round(period / dt)-th sample, the next connection time's and the last (so that the
@@ -236,6 +260,7 @@ class PatternGeneratorNode(Node):
         self.arm_preset = "arms_down"
         self.payload = ()
         self.pending = {}                     # t2 ns -> PlanRequest
+        self.plan_times = OrderedDict()       # trajectory id -> planner time of its first step
         self.held = []                        # (release sim time, callable) for the delay hook
         self.counter = 0
         self._log_times = {}
@@ -432,7 +457,10 @@ class PatternGeneratorNode(Node):
             self._warn(f"measured soles {age:.3f} s old at the request: planned soles used",
                        key="measured_stale")
             return conn, {"measured_soles": "stale", "measured_soles_age_s": f"{age:.4f}"}
-        side = conn.next_swing
+        # The sole on the floor until the connection: the next swing foot at a double
+        # support, the support foot inside a step.
+        side = conn.next_swing if conn.swing is None else (
+            "r" if conn.next_swing == "l" else "l")
         moved, (dx, dy, dyaw) = anchored_to(conn, side, *soles[side])
         if math.hypot(dx, dy) > st.max_sole_correction or abs(dyaw) > st.max_sole_correction_yaw:
             self._warn(f"measured {side} sole {math.hypot(dx, dy):.3f} m, {dyaw:.3f} rad from "
@@ -470,6 +498,7 @@ class PatternGeneratorNode(Node):
                          f"max_request_lead={self.settings.max_request_lead} s after {now:.3f} s")
             return
         standing = exec_id == ""
+        inside = None
         try:
             if standing:
                 # The manager executes nothing at t2: the answer continues nothing ("").
@@ -485,8 +514,13 @@ class PatternGeneratorNode(Node):
                     # so the answer continues nothing ("", else wrong_connection).
                     standing = True
                     conn = replace(self._standing_at(t2, traj), trajectory_id="")
+                elif traj.next_connection_time is None:
+                    # Inside a stop: it is not re-planned (a new stop would follow it).
+                    self._answer(DiagnosticStatus.WARN, t2, {"reason": "stopping"})
+                    return
                 else:
                     conn = connection_state(traj, t2)
+                    inside = inside_step(traj, t2)
         except (ValueError, PatternGeneratorError) as exc:
             self._refuse(t2, "no_connection", detail=str(exc))
             return
@@ -498,15 +532,27 @@ class PatternGeneratorNode(Node):
                 self._refuse(t2, "no_planner")
             return
         conn, anchoring = self._anchored(conn, now)
+        plan_time, landing_time, step_start = None, None, None
+        stamp = msg.stamp
+        if inside is not None:
+            # Inside the executing step the planner re-plans that step: the same stance and
+            # planner time as when the step was planned (its velocity ramp starts from the
+            # same state), the step's landing as P, and its landing time kept.
+            plan_time = self.plan_times.get(exec_id, traj.start_time)
+            landing_time = inside
+            ds = self.settings.double_support_share
+            cycle = traj.steps[0].single_support / (1.0 - ds)
+            step_start = landing_time - (1.0 - ds / 2.0) * cycle
+            stamp = _stamp(plan_time)
         req = Path()
-        req.header.stamp = msg.stamp
+        req.header.stamp = stamp
         req.header.frame_id = "standing" if standing else "walking"
         order = [conn.next_swing, "r" if conn.next_swing == "l" else "l"]
         for side in order:
             f = conn.feet[side]
             ps = PoseStamped()
             ps.header.frame_id = SIDE_SOLES[side]
-            ps.header.stamp = msg.stamp
+            ps.header.stamp = stamp
             ps.pose.position.x, ps.pose.position.y = f.x, f.y
             _quaternion(ps.pose.orientation, f.yaw)
             req.poses.append(ps)
@@ -514,13 +560,13 @@ class PatternGeneratorNode(Node):
         if p is not None and not standing:
             ps = PoseStamped()
             ps.header.frame_id = SIDE_SOLES[p.side]
-            ps.header.stamp = msg.stamp
+            ps.header.stamp = stamp
             ps.pose.position.x, ps.pose.position.y = p.x, p.y
             _quaternion(ps.pose.orientation, p.yaw)
             req.poses.append(ps)
         asked = time.monotonic()
-        self.pending[msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec] = PlanRequest(
-            conn, standing, req, asked, asked, anchoring)
+        self.pending[stamp.sec * 1_000_000_000 + stamp.nanosec] = PlanRequest(
+            conn, standing, req, asked, asked, anchoring, plan_time, landing_time, step_start)
         self.pub_plan.publish(req)
 
     def _on_footprints(self, msg):
@@ -529,7 +575,13 @@ class PatternGeneratorNode(Node):
         if pending is None:
             return  # an answer to a request that is gone (or to another generator)
         conn, standing = pending.conn, pending.standing
-        t2 = _seconds(msg.header.stamp)
+        t2 = conn.time
+        plan_t = t2 if pending.step_start is None else pending.step_start
+        if pending.landing_time is not None and len(msg.poses) < 2:
+            # A stop commanded while a foot swings: that step lands as planned and the stop
+            # is planned at the next connection time, as without regeneration.
+            self._answer(DiagnosticStatus.WARN, t2, {"reason": "stop_at_next_step"})
+            return
         if not msg.poses:
             if standing:
                 self._answer(DiagnosticStatus.WARN, t2, {"reason": "no_motion_commanded"})
@@ -545,13 +597,16 @@ class PatternGeneratorNode(Node):
                     raise PatternGeneratorError(f"footprint frame {ps.header.frame_id!r}")
                 plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
                                        _yaw(ps.pose.orientation)), _seconds(ps.header.stamp)))
-            self._check_plan(plan, t2)
+            if pending.landing_time is not None:
+                plan = retimed(plan, pending.landing_time)
+            self._check_plan(plan, plan_t)
         except (PatternGeneratorError, ValueError) as exc:
             self._refuse(t2, "generation_failed", detail=str(exc))
             return
         # No milder attempt once simulated time reached t2: the answer would be late (in
         # lockstep the manager holds simulated time before t2 while it waits).
-        outcome = search(lambda relaxation: self._attempt(conn, standing, plan, t2, relaxation),
+        outcome = search(lambda relaxation: self._attempt(conn, standing, plan, plan_t,
+                                                          relaxation),
                          self.degrade, too_late=lambda: self._now() >= t2)
         best = outcome.best
         first = outcome.attempts[0]
@@ -594,6 +649,10 @@ class PatternGeneratorNode(Node):
                          attempts=len(outcome.attempts))
             return
         self.trajectories[traj.trajectory_id] = traj
+        self.plan_times[traj.trajectory_id] = (t2 if pending.plan_time is None
+                                               else pending.plan_time)
+        while len(self.plan_times) > 2 * self.settings.history:
+            self.plan_times.pop(next(iter(self.plan_times)))
         while len(self.trajectories) > self.settings.history:
             oldest = next(iter(self.trajectories))
             if oldest == self.accepted:
@@ -611,7 +670,8 @@ class PatternGeneratorNode(Node):
 
     def _attempt(self, conn, standing, plan, t2, relaxation):
         """Generate and validate ``plan`` [(Footprint, landing time)] made milder by
-        ``relaxation`` (degrade.Relaxation): an Attempt, never raising on a bad plan."""
+        ``relaxation`` (degrade.Relaxation): an Attempt, never raising on a bad plan. ``t2``:
+        the planner's time of the plan (the connection time, or inside a step that step's)."""
         ds = self.settings.double_support_share
         try:
             p = relaxed_plan(plan, conn.feet, step_cycles(plan, t2, ds), t2, ds, relaxation,

@@ -128,6 +128,8 @@ class ConnectionState:
     swinging).
     ds_elapsed, ds_duration: double support under way at t2 [s] (None when standing or inside
     a step). swing: the SwingUnderWay when t2 is inside a single support, else None.
+    ds_zmp_from: (2,) [m] where the desired ZMP of that double support started (None: the
+    next swing foot's sole centre, as at a connection after a landing).
     previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
     upper_body_goal: (U,) the executing trajectory's upper-body goal [rad]; planned_q: (M, 36)
     its joints from t2 on (same grid) and upper_body_wave: (M, U) the periodic motion in their
@@ -155,6 +157,7 @@ class ConnectionState:
     planned_q: np.ndarray = None
     upper_body_wave: np.ndarray = None
     swing: SwingUnderWay = None
+    ds_zmp_from: np.ndarray = None
 
     @property
     def standing(self):

@@ -132,3 +132,17 @@ def test_anchoring_moves_the_swing_with_the_state(walk):
     np.testing.assert_allclose(rel1, rel0 @ np.array([[c, -s], [s, c]]).T, atol=1e-12)
     assert moved.swing.landing.yaw == pytest.approx(conn.swing.landing.yaw + math.radians(1.0))
     assert moved.swing.lift_off == moved.feet[conn.swing.side]
+
+
+def test_a_connection_in_the_first_double_support_swings_the_first_step(walk):
+    """Between a trajectory's own start (mid double support) and its first lift-off."""
+    gen, traj = walk
+    tc = traj.start_time + 2 * DT
+    conn = connection_state(traj, tc)
+    assert conn.swing is None and conn.next_swing == traj.steps[0].footprint.side
+    assert conn.previous_next_landing == traj.steps[0].footprint
+    new = gen.generate(conn, list(traj.steps))
+    k = traj.index_at(tc)
+    assert np.abs(new.q[0] - traj.q[k]).max() < 1e-12
+    assert np.abs(new.q[:200] - traj.q[k:k + 200]).max() < 2e-3
+    assert validate(new, ValidationMargins()).ok

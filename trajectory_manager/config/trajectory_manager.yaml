@@ -14,6 +14,10 @@ trajectory_manager:
     # [s] servo period: one /joint_commands point per tick; standing t2 are whole ticks.
     # Cannot change at run time.
     tick: 0.001
+    # [s] while walking, also ask for a trajectory connecting inside the executing step this
+    # often (a command or the measured soles reach the footprints sooner); 0: once per step,
+    # at its t2, as in the paper (the default; README "Regeneration inside a step").
+    regeneration_period: 0.0
 
     # --- acceptance of a generated trajectory (docs/interfaces.md behaviour contract) ---
     # [s] a start time this close to a requested t2 matches it.

@@ -158,7 +158,9 @@ def harness():
         [sys.executable, "-m", "trajectory_manager.node", "--ros-args",
          "--params-file", CONFIG, "-p", "use_sim_time:=true",
          # the test's simulated time runs slower than real time: judge feedback by sim time
-         "-p", "feedback_timeout_wall:=10.0"],
+         "-p", "feedback_timeout_wall:=10.0",
+         # the hand-made answers below are the per-step protocol's (paper section 4.3)
+         "-p", "regeneration_period:=0.0"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     h = None
     try:

@@ -21,7 +21,7 @@ def _run(sched, tail, t_from, t_to, enabled=True):
 
 
 def test_walking_issues_exactly_one_request_at_t2_minus_budget():
-    sched = RequestScheduler(ScheduleParams(generation_budget=0.25))
+    sched = RequestScheduler(ScheduleParams(generation_budget=0.25, regeneration_period=0.0))
     tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.1)
     issued = _run(sched, tail, 1.0, 2.5)
     assert len(issued) == 1
@@ -67,3 +67,53 @@ def test_walking_phase():
     assert walking_phase(1.6, traj, True, True) is Phase.WALKING
     assert walking_phase(2.0, traj, False, True) is Phase.STANDING
     assert walking_phase(1.2, traj, False, False) is Phase.SAFE_STOP
+
+
+def test_regeneration_asks_inside_the_step_on_samples_and_never_overlaps_the_step_request():
+    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.2)
+    sched = RequestScheduler(p)
+    tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.02)
+    issued = []
+    for k in range(1000):
+        now = round(1.0 + k * TICK, 9)
+        for r in sched.open_requests():       # as the manager expires them
+            if r.t2 <= now:
+                r.state = r.state.EXPIRED
+        req = sched.due(now, tail)
+        if req is not None:
+            issued.append((now, req))
+    inside = [(t, r) for t, r in issued if abs(r.t2 - 2.0) > 1e-9]
+    step = [(t, r) for t, r in issued if abs(r.t2 - 2.0) <= 1e-9]
+    # Issued every 0.2 s from the start while no other is open (nothing answers here, so
+    # each waits until its t2 passes), on the tail's samples at least a budget ahead, and
+    # only for t2 before the step's own request goes out.
+    assert [round(t, 3) for t, _ in inside] == [1.0, 1.26]
+    for t, r in inside:
+        assert r.connected_to == "a"
+        assert r.t2 >= t + 0.25 - 1e-9 and r.t2 <= 2.0 - 0.25 + 1e-9
+        assert abs(round((r.t2 - 1.0) / 0.02) * 0.02 - (r.t2 - 1.0)) < 1e-9
+    assert len(step) == 1 and step[0][0] == pytest.approx(1.75)
+    # Answered at once (marked accepted), they come every period.
+    sched = RequestScheduler(p)
+    out = []
+    for k in range(1000):
+        now = round(1.0 + k * TICK, 9)
+        req = sched.due(now, tail)
+        if req is not None:
+            out.append(now)
+            req.state = req.state.ACCEPTED
+    assert [round(t, 3) for t in out] == [1.0, 1.2, 1.4, 1.75]
+
+
+def test_regeneration_off_is_once_per_step():
+    sched = RequestScheduler(ScheduleParams(regeneration_period=0.0))
+    tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.02)
+    assert [r.t2 for _, r in _run(sched, tail, 1.0, 2.0)] == [pytest.approx(2.0)]
+
+
+def test_a_stop_is_not_regenerated():
+    """A stop's next connection is its end: asking inside it would chain stop after stop."""
+    sched = RequestScheduler(ScheduleParams(regeneration_period=0.2))
+    stop = arm_bump_trajectory("s", 1.0, duration=1.5, next_connection_time=2.5, dt=0.02)
+    issued = _run(sched, stop, 1.0, 2.5)
+    assert [round(r.t2, 6) for _, r in issued] == [2.5]

@@ -32,14 +32,18 @@ class ScheduleParams:
     generation_budget [s]: t2 - t1, the time the generator gets to answer a request.
     standing_request_period [s]: request period while standing still (t2 = now + budget).
     tick [s]: servo period; standing t2 are rounded up to a whole tick so splices fall on ticks.
+    regeneration_period [s]: while walking, also request a trajectory connecting inside the
+        executing step this often (0: once per step, at its t2, as in the paper).
     """
 
     generation_budget: float = 0.25
     standing_request_period: float = 0.25
     tick: float = 0.001
+    regeneration_period: float = 0.0
 
     def validate(self):
         _require_positive(self, "generation_budget", "standing_request_period", "tick")
+        _require_non_negative(self, "regeneration_period")
         return self
 
 

@@ -4,6 +4,13 @@ Walking: the request for t2 = the chain tail's ``next_connection_time`` is issue
 t1 = t2 - generation_budget (paper section 4.3: 250 ms). Standing (no trajectory, or the last
 one has ended): a request every ``standing_request_period`` with t2 = now + budget rounded up to
 a servo tick. Exactly one request per t2. No request while the feedback watchdog is tripped.
+
+Regeneration inside a step (``regeneration_period`` > 0): while the chain tail executes, a
+request every period for t2 = its first sample at least ``generation_budget`` ahead, with no
+other request open, and only while that t2 comes before the tail's own request is due
+(t2 <= next_connection_time - generation_budget): so an answer inside the step has come or
+expired before the per-step request goes out, and accepting one never cancels the other. A
+stop (a trajectory whose next connection is its end) is not re-planned.
 """
 
 import enum
@@ -55,6 +62,7 @@ class RequestScheduler:
         self.history = float(history)
         self._requests = []
         self._last_standing = None
+        self._last_regeneration = None
 
     @property
     def requests(self):
@@ -102,7 +110,26 @@ class RequestScheduler:
         t2 = tail.next_connection_time
         if now >= t2 - p.generation_budget and now < t2:
             return self._issue(t2, tail.trajectory_id, now)
-        return None
+        return self._regeneration(now, tail)
+
+    def _regeneration(self, now, tail):
+        """The request inside the executing step that is due at ``now`` (module docstring)."""
+        p = self.params
+        if p.regeneration_period <= 0.0 or tail.start_time > now or self.open_requests():
+            return None
+        if tail.next_connection_time >= tail.end_time - 1e-9:
+            return None      # a stop (its "next connection" is its end): nothing to re-plan
+        if (self._last_regeneration is not None
+                and now - self._last_regeneration < p.regeneration_period - 1e-9):
+            return None
+        times = tail.times
+        ahead = times[times >= now + p.generation_budget - 1e-9]
+        if ahead.size == 0 or ahead[0] > tail.next_connection_time - p.generation_budget + 1e-9:
+            return None
+        req = self._issue(float(ahead[0]), tail.trajectory_id, now)
+        if req is not None:
+            self._last_regeneration = now
+        return req
 
 
 def walking_phase(now, executing, has_successor, feedback_ok):
