@@ -290,6 +290,8 @@ def test_rel_pg_requests_unknown_past_future_and_garbage_ids(pg):
         assert level == 2 and v["reason"] == "future_request", v
     assert _logged(pg, "future_request")
     # Connecting to a known trajectory at a t2 after its end: refused (no connection state).
+    # (Inside its steps a connection is legal: the manager's regeneration_period asks there.)
+    pg.now = max(pg.now, float(pg.last["end_time"]) + 0.75)
     level, v, _ = pg.ask(pg.now + 0.25, frame_id=pg.last["trajectory_id"])
     assert level == 2 and v["reason"] in ("no_connection", "unknown_trajectory"), v
     assert pg.proc.poll() is None

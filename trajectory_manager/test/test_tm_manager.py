@@ -279,3 +279,46 @@ def test_desired_zmp_attached_and_interpolated():
     z = sim.mgr.zmp_at(np.array([0.1, req.t2 + 0.5]))
     assert np.isnan(z[0]).all()
     np.testing.assert_allclose(z[1], [0.1, 0.0], atol=1e-12)
+
+
+def test_a_refused_or_rejected_update_inside_a_step_leaves_the_executing_trajectory_alone():
+    """Regeneration inside a step (regeneration_period): a refused answer and a discontinuous
+    one change no reference; an accepted one takes over at its t2, and the step's own request
+    still goes out, continuing it."""
+    sim = Sim(TrajectoryManager(ManagerParams(schedule=ScheduleParams(
+        regeneration_period=0.2))))
+    req = _first_request(sim)
+    g1 = arm_bump_trajectory("g1", req.t2, duration=2.0, motion_duration=1.5,
+                             next_connection_time=1.25)
+    assert sim.mgr.offer(g1, 0.1).accepted
+    window = (0.3, 1.6)
+    before = sim.mgr.reference_chunk(window[0], int(round((window[1] - window[0]) / TICK)))
+
+    def next_inside():
+        n = len(sim.requests)
+        while len(sim.requests) == n:
+            sim.run_until(sim.now + TICK)
+        t_issue, r = sim.requests[-1]
+        assert r.connected_to == "g1" and r.t2 < 1.25 - 0.25 + 1e-9
+        assert r.t2 >= t_issue + 0.25 - 1e-9
+        return r
+
+    r1 = next_inside()
+    d = sim.mgr.offer_answer(parse_info(2, {"start_time": f"{r1.t2}", "reason":
+                                            "validation_failed", "check": "joint_range"}),
+                             sim.now)
+    assert d.reason is Reason.REFUSED_BY_GENERATOR
+    r2 = next_inside()
+    assert r2.t2 > r1.t2
+    d = sim.mgr.offer(_continuation("bad", r2.t2, offset=0.05, nct=1.25), sim.now)
+    assert d.reason is Reason.DISCONTINUOUS
+    after = sim.mgr.reference_chunk(window[0], before.times.size)
+    np.testing.assert_array_equal(after.positions, before.positions)
+    np.testing.assert_array_equal(after.velocities, before.velocities)
+    r3 = next_inside()
+    good = _continuation("g2", r3.t2, nct=1.25, duration=1.5)
+    assert sim.mgr.offer(good, sim.now).accepted
+    assert sim.mgr.executing_id_at(r3.t2) == "g2" and sim.mgr.executing_id_at(r3.t2 - TICK) == "g1"
+    sim.run_until(1.1)
+    step = [r for _, r in sim.requests if abs(r.t2 - 1.25) < 1e-9]
+    assert len(step) == 1 and step[0].connected_to == "g2"
