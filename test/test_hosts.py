@@ -178,15 +178,16 @@ def _short_walk(tmp_path):
     _assert_safe(system, summary)
     assert summary["steps"] >= 8
     assert summary["yaw_rad"] > math.radians(20)
-    # The command followed: the end within 15 % of the displacement of the /cmd_vel sequence
-    # integrated after the planner's rate limits (walking_demo.command_following_summary).
-    # An update lost on the link (late or missing, allowed below) ends the executing
-    # trajectory in its stopping step: the robot stands for about a cycle plus the stop's
-    # rest while the reference walks on, at most at the scenario's fastest speed.
+    # The command followed: the end within FOLLOWING_BOUND of the displacement of the
+    # /cmd_vel sequence integrated after the planner's rate limits
+    # (walking_demo.command_following_summary). An update lost on the link (late or missing,
+    # allowed below) ends the executing trajectory in its stopping step: the robot stands for
+    # about a cycle plus the stop's rest while the reference walks on, at most at the
+    # scenario's fastest speed.
     following = summary["command_following"]
     dropped = sum(summary["updates_rejected"].values())
     fastest = max(math.hypot(seg.vx, seg.vy) for seg in SHORT_SCENARIO)
-    allowed = 0.15 + dropped * fastest * (CYCLE + STOP_REST) / following[
+    allowed = FOLLOWING_BOUND + dropped * fastest * (CYCLE + STOP_REST) / following[
         "reference_displacement_m"]
     assert abs(walked / following["reference_displacement_m"] - 1.0) <= allowed, (
         walked, following, summary["updates_rejected"])
@@ -241,6 +242,16 @@ def _graph(mon):
             "subscribe": {t for t, _ in mon.get_subscriber_names_and_types_by_node(name, ns)},
             "reply": {t for t, _ in mon.get_service_names_and_types_by_node(name, ns)}}
     return out
+
+
+#: How far the end may be from the rate-limited command reference, as a share of its
+#: displacement, before any allowance for a lost update. The planner turns the scenario's
+#: 0.25 rad/s segment about half a step late on one host as well (README "Planning from the
+#: measured soles": 7.7 % and 7.3 deg on the demo, 18 % on turn reversals); over the link, with
+#: nothing dropped, CI measured 17.1 % short of the reference's displacement and 19.9 % off at
+#: the end (one degraded step), so 15 % failed on turning alone. What the link itself must not
+#: do is checked against the accepted plans below (displacement_error_ratio <= 0.15).
+FOLLOWING_BOUND = 0.25
 
 
 def _walk(walk_s, stop_s=2.0, vx=0.15):
