@@ -35,7 +35,6 @@ def connection_state(traj, time=None):
     if time is None:
         raise ValueError("the trajectory ends in a stop: there is nothing to connect to")
     k = traj.index_at(time)
-    dt = traj.dt
     rel = time - traj.start_time
     phase = None
     for ph in traj.timeline.phases:
@@ -51,16 +50,24 @@ def connection_state(traj, time=None):
     step_index = next((i for i, st in enumerate(traj.steps)
                        if traj.timeline.phases and _landed_before(traj, i, rel)), -1) + 1
     nxt = traj.steps[step_index] if step_index < len(traj.steps) else None
-    pos, vel, acc = _derivatives(traj.root_pos, k, dt)
-    rpy, rate, racc = _derivatives(np.unwrap(traj.root_rpy, axis=0), k, dt)
-    q, qd, qdd = _derivatives(traj.q, k, dt)
     return ConnectionState(
-        time=float(time), root_pos=pos, root_vel=vel, root_acc=acc, root_rpy=rpy,
-        root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd, feet=feet,
+        **_motion_at(traj, time, k), feet=feet,
         next_swing=(nxt.footprint.side if nxt is not None else traj.steps[-1].footprint.side),
         ds_elapsed=rel - phase.ramp_start, ds_duration=phase.ramp_end - phase.ramp_start,
         ds_zmp_from=np.array(phase.zmp_from, float),
-        previous_next_landing=nxt.footprint if nxt is not None else None,
+        previous_next_landing=nxt.footprint if nxt is not None else None)
+
+
+def _motion_at(traj, time, k):
+    """The ConnectionState fields of ``traj``'s motion at sample ``k`` (time ``time`` [s]):
+    root and joints with their derivatives, and the plan the next trajectory may continue."""
+    dt = traj.dt
+    pos, vel, acc = _derivatives(traj.root_pos, k, dt)
+    rpy, rate, racc = _derivatives(np.unwrap(traj.root_rpy, axis=0), k, dt)
+    q, qd, qdd = _derivatives(traj.q, k, dt)
+    return dict(
+        time=float(time), root_pos=pos, root_vel=vel, root_acc=acc, root_rpy=rpy,
+        root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd,
         trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
         planned_q=traj.q[k:],
         upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:])
@@ -78,17 +85,8 @@ def _inside_step(traj, time, k, rel, phase):
     swing = SwingUnderWay(side=side, elapsed=rel - phase.start,
                           duration=phase.end - phase.start, lift_off=phase.swing_from,
                           landing=phase.swing_to, path=traj.soles[side][k:land + 1].copy())
-    pos, vel, acc = _derivatives(traj.root_pos, k, dt)
-    rpy, rate, racc = _derivatives(np.unwrap(traj.root_rpy, axis=0), k, dt)
-    q, qd, qdd = _derivatives(traj.q, k, dt)
-    return ConnectionState(
-        time=float(time), root_pos=pos, root_vel=vel, root_acc=acc, root_rpy=rpy,
-        root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd, feet=feet,
-        next_swing=side, previous_next_landing=phase.swing_to,
-        trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
-        planned_q=traj.q[k:],
-        upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:],
-        swing=swing)
+    return ConnectionState(**_motion_at(traj, time, k), feet=feet, next_swing=side,
+                           previous_next_landing=phase.swing_to, swing=swing)
 
 
 def _landed_before(traj, i, rel):

@@ -32,7 +32,7 @@ from .config import GeneratorConfig
 from .connection import anchored_to, connection_state
 from .degrade import Attempt, DegradeSettings, relaxed_plan, search
 from .errors import PatternGeneratorError
-from .footprints import Footprint, Step
+from .footprints import Footprint, Step, other
 from .gait import stopping_step
 from .generator import (PatternGenerator, generate_from_standing, standing_at_end,
                         standing_state)
@@ -459,8 +459,7 @@ class PatternGeneratorNode(Node):
             return conn, {"measured_soles": "stale", "measured_soles_age_s": f"{age:.4f}"}
         # The sole on the floor until the connection: the next swing foot at a double
         # support, the support foot inside a step.
-        side = conn.next_swing if conn.swing is None else (
-            "r" if conn.next_swing == "l" else "l")
+        side = conn.next_swing if conn.swing is None else other(conn.next_swing)
         moved, (dx, dy, dyaw) = anchored_to(conn, side, *soles[side])
         if math.hypot(dx, dy) > st.max_sole_correction or abs(dyaw) > st.max_sole_correction_yaw:
             self._warn(f"measured {side} sole {math.hypot(dx, dy):.3f} m, {dyaw:.3f} rad from "
