@@ -38,7 +38,7 @@ from step_recovery import StepRecovery  # noqa: E402
 from walk_reference import walk_reference  # noqa: E402
 
 from h7_sim_bridge.config import SimConfig  # noqa: E402
-from h7_sim_bridge.model_error import preset  # noqa: E402
+from h7_sim_bridge.model_error import preset, servo_latency  # noqa: E402
 from h7_sim_bridge.pybullet_backend import PyBulletBackend  # noqa: E402
 from h7_sim_bridge.sole_feedback import SoleFeedbackGains  # noqa: E402
 from online_balancer import BalancerGains  # noqa: E402
@@ -63,6 +63,9 @@ def controller_config(name, gains=None):
     if name in ("balancer", "step_adjustment"):
         return SimConfig(balancer=balancer)
     if name == "balancer_model_error":
+        # The balancer knows the robot's servo latency (sim_params does the same for the demo).
+        if "servo_latency" not in (gains or {}):
+            balancer = replace(balancer, servo_latency=servo_latency("realistic"))
         return SimConfig(balancer=balancer, model_error=preset("realistic", seed=1))
     raise ValueError(f"unknown controller {name!r}")
 

@@ -69,12 +69,16 @@ h7_sim_bridge:
       dcm_gain: 2.0            # commanded ZMP = reference + dcm_gain x DCM error
       dcm_filter_hz: 20.0      # [Hz] low-pass of the CoM velocity error
       dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)
+      attitude_filter_time: 0.2 # [s] IMU attitude fused with the gyro; 0 = unfiltered
       com_height: 0.75         # [m] LIPM height (omega = sqrt(g / com_height))
       zmp_margin: 0.015        # [m] CoP targets this far inside the sole edges
       damping_gain: 0.02       # [rad/(N m s)] foot damping: sole rotation rate per N m error
       damping_leak_time: 0.3   # [s]
       cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
       damping_limit: 0.2       # [rad]
+      servo_latency: 0.0       # [s] the robot's servo reference-to-motor delay; the foot
+                               # damping gain is divided by 1 + servo_latency / damping_latency
+      damping_latency: 0.0025  # [s] the loop latency damping_gain is tuned for
       swing_leak_time: 0.1     # [s] a foot in the air returns to its reference
       force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
       force_leak_time: 1.0     # [s]

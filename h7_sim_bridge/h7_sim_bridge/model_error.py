@@ -100,6 +100,14 @@ def preset(name, seed=0):
     return ModelError(seed=int(seed), **PRESETS[name])
 
 
+def servo_latency(name):
+    """[s] the servo delay of the named preset: what a robot's balancer is configured with
+    (online_balancer BalancerGains.servo_latency)."""
+    if name not in PRESETS:
+        raise InvalidConfig(f"model_error preset must be one of {sorted(PRESETS)}, got {name!r}")
+    return float(PRESETS[name].get("servo_delay", 0.0))
+
+
 def perturb_urdf(urdf_text, error, rng):
     """The URDF text with every link's mass scaled by U(1 - s, 1 + s) (its inertia with it) and
     its centre of mass moved by a random vector of length U(0, com_offset); and the
@@ -171,6 +179,12 @@ class SensorNoise:
             return angular_velocity, linear_acceleration
         return (angular_velocity + self.rng.normal(0.0, self.e.gyro_noise, 3),
                 linear_acceleration + self.rng.normal(0.0, self.e.accel_noise, 3))
+
+    def gyro(self, angular_velocity):
+        """Gyro reading [rad/s] (3,) of a true angular velocity, with its noise."""
+        if self.e.gyro_noise == 0.0:
+            return angular_velocity
+        return angular_velocity + self.rng.normal(0.0, self.e.gyro_noise, 3)
 
     def wrench(self, forces, torques):
         if self.e.force_noise == 0.0 and self.e.force_bias == 0.0 and \

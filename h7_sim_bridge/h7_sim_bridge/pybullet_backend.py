@@ -435,11 +435,12 @@ class PyBulletBackend(SimBackend):
 
     def measure(self):
         """The balancer's sensors now (online_balancer.Measurement): joint encoders, the IMU's
-        attitude and the sole wrenches, with the model error's noise and bias."""
+        attitude and gyro, and the sole wrenches, with the model error's noise and bias."""
         c, r = self._client, self._robot
         js = p.getJointStates(r, self._joint_ids, physicsClientId=c)
         q = self._noise.joints(np.array([s[0] for s in js]))
         _, orn, _ = self._base_link_pose()
+        orn_true = orn
         roll, pitch = self._noise.tilt()
         if roll or pitch:
             orn = np.array(p.multiplyTransforms((0, 0, 0), tuple(orn), (0, 0, 0),
@@ -451,7 +452,11 @@ class PyBulletBackend(SimBackend):
                              for k in range(2)])
         forces, torques, _ = self._contact_wrenches(sole_pos, sole_rot)
         forces, torques = self._noise.wrench(forces, torques)
-        return Measurement(q, orn, forces, torques)
+        # The gyro: imu_link is fixed to base_link with the identity, so its axes are the base's.
+        _, omega = p.getBaseVelocity(r, physicsClientId=c)
+        base_rot = np.reshape(p.getMatrixFromQuaternion(tuple(orn_true)), (3, 3))
+        gyro = self._noise.gyro(base_rot.T @ np.array(omega))
+        return Measurement(q, orn, forces, torques, gyro)
 
     def set_zmp_reference(self, zmp_in_base):
         """The desired ZMP (3,) [m] in the referenced base_link frame for the next ticks, or

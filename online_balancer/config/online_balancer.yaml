@@ -8,6 +8,7 @@ gains:
   dcm_gain: 2.0            # commanded ZMP = reference ZMP + dcm_gain x DCM error [m/m]
   dcm_filter_hz: 20.0      # [Hz] first-order low-pass of the CoM velocity error
   dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)
+  attitude_filter_time: 0.2 # [s] IMU attitude fused with the gyro; 0 = unfiltered
   com_height: 0.75         # [m] LIPM height: omega = sqrt(9.81 / com_height)
   zmp_margin: 0.015        # [m] CoP targets stay this far inside each sole's edges
   # Foot damping, ankle torque control (Kajita et al. IROS 2010, III-C)
@@ -15,6 +16,9 @@ gains:
   damping_leak_time: 0.3   # [s] return to the reference of a loaded foot
   cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
   damping_limit: 0.2       # [rad] largest sole rotation
+  servo_latency: 0.0       # [s] the robot's servo reference-to-motor delay; the foot
+                           # damping gain is divided by 1 + servo_latency / damping_latency
+  damping_latency: 0.0025  # [s] the loop latency damping_gain is tuned for
   swing_leak_time: 0.1     # [s] return to the reference of a foot in the air
   # Foot force difference control (Kajita 2010, III-D), double support
   force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error

@@ -4,7 +4,8 @@ are modified from the measured sole wrenches, IMU attitude and joint angles.
 Methods (named after their papers, SI units throughout):
 
 1. **State estimate** (no odometry needed): the centre of mass relative to each sole, from leg
-   kinematics and the IMU's roll/pitch, measured (``q_meas``, IMU) and referenced (``q_ref``,
+   kinematics and the base's roll/pitch (the IMU's attitude fused with its gyro,
+   attitude_filter.py, when the gyro is given), measured (``q_meas``, IMU) and referenced (``q_ref``,
    the attitude that makes the referenced stance sole flat, as every planned sole is). Their
    difference, weighted by the measured vertical force of each foot, is the CoM error; its
    derivative is low-passed; the DCM error is ``e + de/dt / omega`` (LIPM, omega =
@@ -34,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .attitude_filter import AttitudeFilter
 from .errors import InvalidMeasurement
 from .gains import BalancerGains
 from .kinematics import LegKinematics
@@ -66,13 +68,15 @@ class Measurement:
     q: (36,) joint angles [rad] (encoders); imu_orientation: (4,) x, y, z, w of base_link in a
     gravity-aligned frame (only roll and pitch are used); sole_forces, sole_torques: (2, 3)
     [N], [N m] ground reaction on each sole about the sole frame origin, in the sole frame
-    (rows left, right).
+    (rows left, right); angular_velocity: (3,) [rad/s] the gyro, base_link's angular velocity
+    in base_link axes, or None (the attitude is then used unfiltered).
     """
 
     q: np.ndarray
     imu_orientation: np.ndarray
     sole_forces: np.ndarray
     sole_torques: np.ndarray
+    angular_velocity: np.ndarray = None
 
 
 @dataclass(frozen=True)
@@ -138,6 +142,8 @@ class OnlineBalancer:
         self.half_length = float(sole_half_length)
         self.half_width = float(sole_half_width)
         self.omega = math.sqrt(GRAVITY / self.gains.com_height)
+        self._attitude = AttitudeFilter(self.gains.attitude_filter_time) \
+            if self.gains.attitude_filter_time > 0.0 else None
         self.reset()
 
     def reset(self):
@@ -147,17 +153,24 @@ class OnlineBalancer:
         self.posture = np.zeros(2)
         self._delta_prev = None
         self._de = np.zeros(2)
+        if self._attitude is not None:
+            self._attitude.reset()
 
     def state(self):
         """The integrators and filters, a tuple ``restore`` takes back."""
+        att = None if self._attitude is None or self._attitude.rotation is None \
+            else self._attitude.rotation.copy()
         return (self.damping.copy(), self.force_difference, self.posture.copy(),
-                None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy())
+                None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy(),
+                att)
 
     def restore(self, state):
-        d, f, p, dp, de = state
+        d, f, p, dp, de, att = state
         self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
         self._delta_prev = None if dp is None else dp.copy()
         self._de = de.copy()
+        if self._attitude is not None:
+            self._attitude.rotation = None if att is None else att.copy()
 
     @staticmethod
     def _check(name, value, shape):
@@ -179,9 +192,12 @@ class OnlineBalancer:
         quat = self._check("imu orientation", measurement.imu_orientation, (4,))
         f = self._check("sole forces", measurement.sole_forces, (2, 3))
         tq = self._check("sole torques", measurement.sole_torques, (2, 3))
+        gyro = None if measurement.angular_velocity is None else self._check(
+            "angular velocity", measurement.angular_velocity, (3,))
         healthy = bool(np.isfinite(q_m).all() and np.isfinite(quat).all()
                        and np.isfinite(f).all() and np.isfinite(tq).all()
-                       and np.linalg.norm(quat) > 0.5)
+                       and np.linalg.norm(quat) > 0.5
+                       and (gyro is None or np.isfinite(gyro).all()))
         ref = self.kin.evaluate(q_ref, jacobian=True)
         if healthy:
             meas = self.kin.evaluate(q_m)
@@ -191,7 +207,10 @@ class OnlineBalancer:
             stance = int(np.argmax(w))
             # Attitude that makes the referenced stance sole flat (every planned sole is).
             r_ref = tilt(ref.sole_rot[stance].T)
-            r_meas = tilt(quat_matrix(quat / np.linalg.norm(quat)))
+            attitude = quat_matrix(quat / np.linalg.norm(quat))
+            if self._attitude is not None and gyro is not None:
+                attitude = self._attitude.update(attitude, gyro, dt)
+            r_meas = tilt(attitude)
             # 1. CoM relative to each sole, measured minus referenced: (2, 2) [m].
             delta = (np.einsum("ij,kj->ki", r_meas, meas.com - meas.sole_pos)
                      - np.einsum("ij,kj->ki", r_ref, ref.com - ref.sole_pos))[:, :2]
@@ -223,7 +242,8 @@ class OnlineBalancer:
             err = _dead((tq[:, :2] - tau_target) / np.maximum(fz, 1.0)[:, None],
                         g.cop_deadband) * fz[:, None]
             leak = np.where(loaded, g.damping_leak_time, g.swing_leak_time)[:, None]
-            rate = np.where(loaded[:, None], g.damping_gain * err, 0.0) - self.damping / leak
+            rate = np.where(loaded[:, None], g.damping_gain_applied * err, 0.0) \
+                - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
             # 5. Force difference (double support only).
             if loaded.all():

@@ -20,6 +20,9 @@ class BalancerGains:
     velocity error; ``com_height`` [m] sets the LIPM's omega = sqrt(g / com_height);
     ``dcm_deadband`` [m] of DCM error per axis is ignored (estimation noise, and a simulator or
     robot close to its model walks best on its plan).
+    ``attitude_filter_time`` [s]: time constant of the attitude estimate's pull from the
+    gyro-integrated attitude towards the IMU's (attitude_filter.py); 0 uses the IMU's attitude
+    unfiltered.
     ``zmp_margin`` [m]: commanded CoPs stay this far inside each sole's rectangle.
 
     Foot damping (ankle torque control, Kajita 2010 section III-C): ankle rotation rate
@@ -28,7 +31,11 @@ class BalancerGains:
     [rad]; a foot out of contact leaks with ``swing_leak_time`` [s]. A CoP error within
     ``cop_deadband`` [m] is ignored: integrated, the few millimetres by which a position-
     controlled foot's CoP differs from plan turn the stance foot enough to land the swing foot
-    late.
+    late. The loop is an integrator through a stiff contact, so its latency bounds its gain:
+    ``servo_latency`` [s] is the robot's delay from a servo reference to the motor (its bus and
+    driver; 0 for the simulated servo), and the gain applied is ``damping_gain`` / (1 +
+    ``servo_latency`` / ``damping_latency``), which keeps gain x latency, so the phase margin,
+    of the loop tuned at ``damping_latency`` [s] (the simulated position servo's own lag).
 
     Foot force difference control (Kajita 2010 III-D): the legs' length difference changes at
     ``force_gain`` [m/(N s)] per N of (left - right) force error, leaks with
@@ -47,11 +54,14 @@ class BalancerGains:
     dcm_filter_hz: float = 20.0
     com_height: float = 0.75
     dcm_deadband: float = 0.005
+    attitude_filter_time: float = 0.2
     zmp_margin: float = 0.015
     damping_gain: float = 0.02
     cop_deadband: float = 0.01
     damping_leak_time: float = 0.3
     damping_limit: float = 0.2
+    servo_latency: float = 0.0
+    damping_latency: float = 0.0025
     swing_leak_time: float = 0.1
     force_gain: float = 2.0e-5
     force_leak_time: float = 1.0
@@ -63,6 +73,11 @@ class BalancerGains:
     contact_force: float = 25.0
     ik_damping: float = 1.0e-3
 
+    @property
+    def damping_gain_applied(self):
+        """The foot damping gain [rad/(N m s)] after the latency scaling (see the class)."""
+        return self.damping_gain / (1.0 + self.servo_latency / self.damping_latency)
+
     def __post_init__(self):
         for f in fields(self):
             v = getattr(self, f.name)
@@ -73,7 +88,8 @@ class BalancerGains:
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
                     or v < 0.0:
                 raise InvalidGains(f"balancer {f.name} must be a finite number >= 0, got {v!r}")
-        for n in ("dcm_filter_hz", "com_height", "damping_leak_time", "swing_leak_time",
+        for n in ("dcm_filter_hz", "com_height", "damping_leak_time", "damping_latency",
+                  "swing_leak_time",
                   "force_leak_time", "posture_leak_time"):
             if getattr(self, n) <= 0.0:
                 raise InvalidGains(f"balancer {n} must be > 0, got {getattr(self, n)!r}")
