@@ -406,8 +406,9 @@ class PyBulletBackend(SimBackend):
             self._ticks += 1
 
     def _servo_tick(self):
-        """The robot's servo loop for one tick: balancer on this tick's sensors, the servo
-        delay line, then the motor targets; and the pushes acting now."""
+        """The robot's servo loop for one tick: the balancer on this tick's sensors (or the sole
+        feedback when it is off), the servo delay line, then the motor targets; and the pushes
+        acting now."""
         q, dq = self._q_ref, self._dq_ref
         if self.balancer is not None:
             out = self.balancer.step(Reference(q, dq, self._zmp_in_base), self.measure(),
@@ -415,6 +416,10 @@ class PyBulletBackend(SimBackend):
             self.balancer_output = out
             q = np.clip(out.q, self._lower, self._upper)
             dq = out.dq
+        elif self._sole_feedback.gains.enabled:
+            # The sole feedback is a servo-side loop too: its offsets go through the delay.
+            q = q.copy()
+            q[self._ankle_cols] = self._sole_feedback_targets(q)
         if self._delay_ticks > 0:
             self._delay.append((q, dq))
             q, dq = self._delay[0]
@@ -504,15 +509,21 @@ class PyBulletBackend(SimBackend):
         return float(p.getDynamicsInfo(self._robot, self._link_index[link],
                                        physicsClientId=self._client)[0])
 
-    def _apply_sole_feedback(self):
-        """One tick of SoleFeedback: ankle references = planned + offsets from sole tilt."""
-        c = self._client
-        links = p.getLinkStates(self._robot, self._sole_ids, physicsClientId=c)
+    def _sole_feedback_targets(self, q):
+        """One tick of SoleFeedback: the ankle references (planned + offsets from the soles'
+        tilt) of the joint references ``q`` (36,) [rad], clamped."""
+        links = p.getLinkStates(self._robot, self._sole_ids, physicsClientId=self._client)
         rot = np.array([np.reshape(p.getMatrixFromQuaternion(l[5]), (3, 3)) for l in links])
         offset = self._sole_feedback.update(rot, self.timestep)
         cols = self._ankle_cols
-        target = np.clip(self._q_ref[cols] + self._ankle_signs * offset.ravel(),
-                         self._lower[cols], self._upper[cols])
+        return np.clip(q[cols] + self._ankle_signs * offset.ravel(), self._lower[cols],
+                       self._upper[cols])
+
+    def _apply_sole_feedback(self):
+        """One tick of SoleFeedback on the ankle servos alone (no servo-side loop running)."""
+        c = self._client
+        cols = self._ankle_cols
+        target = self._sole_feedback_targets(self._q_ref)
         _, kp, kd, effort = self._gain_lists
         p.setJointMotorControlArray(
             self._robot, self._ankle_ids, p.POSITION_CONTROL,

@@ -8,6 +8,7 @@ import pytest
 
 from h7_sim_bridge.config import SimConfig
 from h7_sim_bridge.errors import InvalidConfig
+from h7_sim_bridge.model_error import ModelError
 from h7_sim_bridge.pybullet_backend import PyBulletBackend
 from h7_sim_bridge.sole_feedback import SoleFeedback, SoleFeedbackGains, sole_tilt
 from online_balancer import BalancerGains
@@ -75,10 +76,11 @@ def test_bad_gains_are_rejected(field, value):
         SoleFeedbackGains(**{field: value})
 
 
-def _hung_in_the_air(gain, roll=0.08, pitch=0.05, ticks=400):
+def _hung_in_the_air(gain, roll=0.08, pitch=0.05, ticks=400, model_error=ModelError()):
     """Sole tilts [rad] (2, 2) after ``ticks`` with the base held tilted in the air."""
     b = PyBulletBackend(SimConfig(balancer=BalancerGains(enabled=False),
-                                  sole_feedback=SoleFeedbackGains(gain=gain)))
+                                  sole_feedback=SoleFeedbackGains(gain=gain),
+                                  model_error=model_error))
     try:
         b.reset(base_position=(0.0, 0.0, 3.0),
                 base_orientation=p.getQuaternionFromEuler((roll, pitch, 0.0)))
@@ -102,6 +104,14 @@ def test_feet_of_a_tilted_body_are_turned_flat_on_both_sides():
     assert np.all(np.abs(tilt_on) < 0.013), tilt_on
     assert np.all(np.abs(tilt_on) < 0.2 * np.abs(tilt_off))
     np.testing.assert_allclose(offsets[0], offsets[1], atol=1e-3)   # mirror-symmetric legs
+
+
+def test_feet_are_turned_flat_through_a_servo_delay_too():
+    """With a servo delay the motor targets are set by the servo-side loop every tick; the sole
+    feedback runs there and its offsets go through the delay line."""
+    tilt_on, offsets = _hung_in_the_air(gain=20.0, model_error=ModelError(servo_delay=0.01))
+    assert np.all(np.abs(tilt_on) < 0.013), tilt_on
+    assert np.all(np.abs(offsets) > 0.01)
 
 
 def test_standing_still_is_untouched():
