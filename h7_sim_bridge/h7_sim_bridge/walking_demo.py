@@ -31,6 +31,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import yaml
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import InertiaStamped, PointStamped, Twist, Vector3, WrenchStamped
@@ -45,6 +46,7 @@ from std_msgs.msg import Float64, String
 from h7_description import JOINT_NAMES
 
 from . import upper_body_report as ubr
+from .model_error import servo_latency
 from .fall import FallThresholds
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
@@ -781,11 +783,24 @@ FEEDBACK = {
 }
 
 
+def sim_param(text):
+    """(name, value) of a ``NAME=VALUE`` command-line override; the value is read as YAML
+    (a number, true/false or a string)."""
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), yaml.safe_load(value)
+
+
 def sim_params(feedback="sole", model_error="none", seed=0):
     """extra_params for run(): the robot-side ``feedback`` (FEEDBACK) and the simulator's
-    model error preset (h7_sim_bridge.model_error.PRESETS) with its seed."""
+    model error preset (h7_sim_bridge.model_error.PRESETS) with its seed. The balancer is told
+    the preset's servo delay (``balancer.servo_latency``), as a robot's controller is
+    configured with its servo bus latency, measured once; the other errors stay unknown to it."""
     params = dict(FEEDBACK[feedback])
     params.update({"model_error.preset": model_error, "model_error.seed": int(seed)})
+    if params.get("balancer.enabled"):
+        params["balancer.servo_latency"] = servo_latency(model_error)
     return {"h7_sim_bridge": params}
 
 
@@ -920,6 +935,9 @@ def main(argv=None):
     parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
                         help="simulated robot different from the model (model_error.py)")
     parser.add_argument("--model-error-seed", type=int, default=0)
+    parser.add_argument("--sim-param", action="append", default=[], type=sim_param,
+                        metavar="NAME=VALUE", help="set an h7_sim_bridge parameter (repeat), "
+                        "e.g. balancer.damping_gain=0.005")
     parser.add_argument("--live", nargs="?", type=int, const=8765, default=None,
                         metavar="PORT", help="serve the run to Foxglove on ws://127.0.0.1:PORT "
                         "(default 8765)")
@@ -935,10 +953,11 @@ def main(argv=None):
     elif args.short:
         scenario = {"walk": SHORT_SCENARIO, "upper_body": UPPER_BODY_SHORT_SCENARIO}.get(
             args.variant, scenario)
+    params = sim_params(args.feedback, args.model_error, args.model_error_seed)
+    params["h7_sim_bridge"].update(dict(args.sim_param))
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
                   modules=modules, video=args.video, live_port=args.live, view=args.view,
-                  extra_params=sim_params(args.feedback, args.model_error,
-                                          args.model_error_seed))
+                  extra_params=params)
     keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
             "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
             "generation_time_ms_max", "real_time_factor", "video")
