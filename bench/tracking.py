@@ -3,6 +3,7 @@ model error.
 
     python bench/tracking.py [--feedback balancer none sole] [--model-error none realistic]
                              [--only servo_delay,...] [--gains name=value ...] [--walk-time 12]
+                             [--commands 'DURATION:VX,VY,WZ[,CYCLE];...']
 
 The push bench's walk (bench/walk_reference.py: 0.15 m/s forward, 1.0 s steps, the system's
 cores chained, nothing measured fed back into planning) is played into the simulator once per
@@ -14,7 +15,8 @@ measured ZMP with the desired one:
   its frame; measured relative to the measured sole, desired relative to the planned one), the
   figure a drift does not enter;
 and reports the balancer's DCM error (RMS per axis, its base-yaw frame), whether the robot
-fell (and when) and its largest tilt. ``--only`` switches on just the named ModelError fields
+fell (and when) and its largest tilt. ``--commands`` walks a command sequence instead
+(walking_demo's syntax, e.g. the demo's first four segments). ``--only`` switches on just the named ModelError fields
 of the preset (the rest stay off), to find which error costs what. Last line: one JSON object
 {"runs": [...]}.
 """
@@ -36,6 +38,7 @@ from h7_sim_bridge.config import SimConfig  # noqa: E402
 from h7_sim_bridge.model_error import PRESETS, ModelError  # noqa: E402
 from h7_sim_bridge.pybullet_backend import PyBulletBackend  # noqa: E402
 from h7_sim_bridge.sole_feedback import SoleFeedbackGains  # noqa: E402
+from h7_sim_bridge.walking_demo import scenario_from_commands  # noqa: E402
 from online_balancer import BalancerGains  # noqa: E402
 
 SAMPLE_EVERY = 5         # [ticks] measured ZMP sample period
@@ -110,10 +113,12 @@ _REF = {}
 
 def run_one(job):
     """One walk: the record of the module docstring."""
-    feedback, me_name, only, gains, walk_time = job
-    if walk_time not in _REF:
-        _REF[walk_time] = walk_reference(walk_time=walk_time)
-    ref = _REF[walk_time]
+    feedback, me_name, only, gains, walk = job
+    if walk not in _REF:
+        # A walk time [s], or a command sequence (the scenario's stand and stop left out).
+        _REF[walk] = walk_reference(walk_time=walk) if not isinstance(walk, str) else \
+            walk_reference(segments=scenario_from_commands(walk)[1:-1])
+    ref = _REF[walk]
     world, rel = desired_zmp(ref)
     sim = PyBulletBackend(sim_config(feedback, model_error_of(me_name, only), gains))
     sim.reset()
@@ -174,10 +179,18 @@ def main(argv=None):
     ap.add_argument("--gains", nargs="*", type=_gain, default=[],
                     help="BalancerGains overrides name=value")
     ap.add_argument("--walk-time", type=float, default=12.0, help="[s] of walking")
+    ap.add_argument("--commands", default="",
+                    help="walk 'DURATION:VX,VY,WZ[,CYCLE];...' instead (s, m/s, rad/s, s)")
     ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args(argv)
     only = tuple(x for x in a.only.split(",") if x)
-    jobs = [(fb, me, only, dict(a.gains), a.walk_time) for me in a.model_error
+    if a.commands:
+        try:
+            scenario_from_commands(a.commands)
+        except ValueError as exc:
+            ap.error(str(exc))
+    walk = a.commands or a.walk_time
+    jobs = [(fb, me, only, dict(a.gains), walk) for me in a.model_error
             for fb in a.feedback]
     with multiprocessing.Pool(min(a.workers, len(jobs))) as pool:
         runs = []

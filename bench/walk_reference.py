@@ -53,17 +53,22 @@ class WalkReference:
 
 
 def walk_reference(vx=0.15, vy=0.0, wz=0.0, step_cycle=1.0, walk_time=10.0, start=1.0,
-                   tail=3.0, dt=1e-3):
+                   tail=3.0, dt=1e-3, segments=None):
     """Generate and sample a walk of ``walk_time`` [s] at the command (vx, vy [m/s], wz
     [rad/s], step_cycle [s]) starting from standing at ``start`` [s], plus ``tail`` [s] of
-    standing after the stop."""
+    standing after the stop. ``segments``: a sequence of walking_demo Segments walked one
+    after the other instead (each from the first connection at or after its start)."""
     chain = Chain()
-    seg = Segment(walk_time, vx, vy, wz, step_cycle)
+    if segments is None:
+        segments = (Segment(walk_time, vx, vy, wz, step_cycle),)
+    ends = start + np.cumsum([seg.duration for seg in segments])
     stop = Segment(1.0)
     conn, executing, trajs = standing_state(start), None, []
     while True:
-        walking = conn.time < start + walk_time
-        outcome = chain.generate(conn, executing is None, seg if walking else stop, executing)
+        walking = conn.time < ends[-1]
+        seg = segments[int(np.searchsorted(ends, conn.time, side="right"))] if walking \
+            else stop
+        outcome = chain.generate(conn, executing is None, seg, executing)
         if outcome is None or outcome.best is None or outcome.degraded:
             first = None if outcome is None or not outcome.attempts else outcome.attempts[0]
             raise RuntimeError(f"walk reference refused at {conn.time:.3f} s: "
