@@ -181,5 +181,8 @@ def test_a_stance_sole_turned_and_slid_on_the_floor_is_planned_from_where_it_is(
     assert summary["splice_position_jump_max_rad"] < 1e-6
     assert summary["splice_velocity_jump_max_rad_s"] < 0.01
     used = summary["plans_from_measured_soles"]
-    assert used["used"] >= summary["updates_accepted"], used
-    assert not used["not_used"], used
+    # At most the first plan may come before the generator's first estimate (discovery).
+    assert used["none_before_first_use"] <= 1, used
+    assert used["used"] + used["none_before_first_use"] >= summary["updates_accepted"], used
+    assert set(used["not_used"]) <= {"none"}, used
+    assert used["not_used"].get("none", 0) == used["none_before_first_use"], used

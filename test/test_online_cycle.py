@@ -41,10 +41,13 @@ def test_follows_the_plan_and_the_command(summary):
 
 
 def test_plans_start_from_the_measured_soles(summary):
-    # Every accepted plan started from the leg odometry's soles (issue 17), and that estimate,
-    # made from joints, IMU and sole forces only, ends within 2 % of the distance of /odom.
+    # Every accepted plan but a start-up one started from the leg odometry's soles (issue 17),
+    # and that estimate, made from joints, IMU and sole forces only, ends within 2 % of the
+    # distance of /odom.
     used = summary["plans_from_measured_soles"]
-    assert used["used"] >= summary["updates_accepted"], used
+    # At most the first plan may come before the generator's first estimate (discovery).
+    assert used["none_before_first_use"] <= 1, used
+    assert used["used"] + used["none_before_first_use"] >= summary["updates_accepted"], used
     odo = summary["odometry_vs_odom"]
     assert odo["position_error_end_ratio"] <= 0.02, odo
     assert abs(odo["yaw_error_end_deg"]) <= 0.5, odo

@@ -692,8 +692,13 @@ def measured_soles_summary(mon, od):
             "yaw_error_end_deg": float(np.degrees(eyaw[-1]))}
     used = [g for g in mon.generation if g.get("measured_soles") == "used"]
     corr = np.array([g["sole_correction"] for g in used]) if used else np.zeros((0, 3))
+    kinds = [g.get("measured_soles") for g in mon.generation]
+    first_use = kinds.index("used") if "used" in kinds else len(kinds)
     out["plans_from_measured_soles"] = {
         "used": len(used),
+        # Plans made before the generator's first estimate arrived (DDS discovery at start-up):
+        # the robot still stands on its reset pose then, which is what they plan from.
+        "none_before_first_use": sum(1 for k in kinds[:first_use] if k == "none"),
         "not_used": {k: sum(1 for g in mon.generation if g.get("measured_soles") == k)
                      for k in ("none", "stale", "too_far", "off", "")
                      if any(g.get("measured_soles") == k for g in mon.generation)}}
