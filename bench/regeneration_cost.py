@@ -23,7 +23,6 @@ from pattern_generator.generator import PatternGenerator  # noqa: E402
 from pattern_generator.validation import ValidationMargins, validate  # noqa: E402
 
 
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--period", type=float, default=0.2)

@@ -32,7 +32,7 @@ from dataclasses import fields, replace
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from walk_reference import walk_reference  # noqa: E402
+from walk_reference import trajectory_samples, walk_reference  # noqa: E402
 
 from h7_sim_bridge.config import SimConfig  # noqa: E402
 from h7_sim_bridge.model_error import PRESETS, ModelError  # noqa: E402
@@ -59,11 +59,9 @@ def desired_zmp(ref):
     t = ref.dt * np.arange(ref.n_ticks)
     world = np.full((t.size, 2), np.nan)
     rel = np.full((t.size, 2), np.nan)
-    starts = np.array([tr.start_time for tr in ref.trajectories])
-    seg = np.searchsorted(starts, t, side="right") - 1
-    for k, tr in enumerate(ref.trajectories):
-        rows = np.flatnonzero((seg == k) & (t <= tr.end_time))
-        i = np.clip(np.round((t[rows] - tr.start_time) / tr.dt).astype(int), 0, tr.t.size - 1)
+    for tr, plays, _, i in trajectory_samples(ref.trajectories, t):
+        live = t[plays] <= tr.end_time
+        rows, i = np.flatnonzero(plays)[live], i[live]
         world[rows] = tr.zmp_desired[i]
         for code, side in ((1, "l"), (2, "r")):
             m = tr.support[i] == code
@@ -147,8 +145,7 @@ def run_one(job):
                     err_sole.append(d - rel[k])
         if k % FALL_CHECK_EVERY == 0:
             o = sim.observe()
-            x, y = o.base_orientation[:2]
-            tilt = max(tilt, math.degrees(math.acos(max(-1.0, 1.0 - 2 * (x * x + y * y)))))
+            tilt = max(tilt, math.degrees(o.fall.tilt))
             if o.fall.fallen:
                 fell = round(t, 2)
                 break

@@ -85,6 +85,18 @@ def walk_reference(vx=0.15, vy=0.0, wz=0.0, step_cycle=1.0, walk_time=10.0, star
     return WalkReference(dt, q, dq, zmp, support, tuple(trajs))
 
 
+def trajectory_samples(trajs, t):
+    """For each trajectory of the chain ``trajs`` (each starting where the one before is
+    left): (trajectory, rows (M,) bool of the times ``t`` (M,) [s] it plays, their time into
+    it [s] clipped to its duration, the nearest sample index of each)."""
+    starts = np.array([tr.start_time for tr in trajs])
+    seg_of = np.searchsorted(starts, t, side="right") - 1
+    for k, tr in enumerate(trajs):
+        rows = seg_of == k
+        rel = np.clip(t[rows] - tr.start_time, 0.0, tr.duration)
+        yield tr, rows, rel, np.clip(np.round(rel / tr.dt).astype(int), 0, tr.t.size - 1)
+
+
 def sample_references(trajs, t):
     """The servo references of the chain ``trajs`` (each starting where the one before is
     left) at times ``t`` (M,) [s]: q, dq (M, 36), zmp_in_base (M, 3) (NaN before the first,
@@ -93,14 +105,9 @@ def sample_references(trajs, t):
     dq = np.zeros_like(q)
     zmp = np.full((t.size, 3), np.nan)
     support = np.zeros(t.size, dtype=np.int8)
-    starts = np.array([tr.start_time for tr in trajs])
-    seg_of = np.searchsorted(starts, t, side="right") - 1
-    for k, tr in enumerate(trajs):
-        rows = seg_of == k
-        rel = np.clip(t[rows] - tr.start_time, 0.0, tr.duration)
+    for tr, rows, rel, i in trajectory_samples(trajs, t):
         q[rows], dq[rows] = hermite(tr.t - tr.t[0], tr.q, tr.qd, rel)
         dq[rows & (t > tr.end_time)] = 0.0
-        i = np.clip(np.round(rel / tr.dt).astype(int), 0, tr.t.size - 1)
         world = np.concatenate([tr.zmp_desired[i], np.zeros((i.size, 1))], axis=1)
         zmp[rows] = np.einsum("kji,kj->ki", tr.root_rot[i], world - tr.root_pos[i])
         support[rows] = tr.support[i]

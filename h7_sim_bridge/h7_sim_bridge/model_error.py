@@ -103,9 +103,7 @@ def preset(name, seed=0):
 def servo_latency(name):
     """[s] the servo delay of the named preset: what a robot's balancer is configured with
     (online_balancer BalancerGains.servo_latency)."""
-    if name not in PRESETS:
-        raise InvalidConfig(f"model_error preset must be one of {sorted(PRESETS)}, got {name!r}")
-    return float(PRESETS[name].get("servo_delay", 0.0))
+    return float(preset(name).servo_delay)
 
 
 def perturb_urdf(urdf_text, error, rng):

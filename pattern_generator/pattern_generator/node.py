@@ -546,7 +546,7 @@ class PatternGeneratorNode(Node):
         req = Path()
         req.header.stamp = stamp
         req.header.frame_id = "standing" if standing else "walking"
-        order = [conn.next_swing, "r" if conn.next_swing == "l" else "l"]
+        order = [conn.next_swing, other(conn.next_swing)]
         for side in order:
             f = conn.feet[side]
             ps = PoseStamped()
