@@ -83,6 +83,10 @@ h7_sim_bridge:
       force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
       force_leak_time: 1.0     # [s]
       force_limit: 0.03        # [m]
+      # Landing control: a foot the reference has down but that carries < contact_force
+      landing_clearance: 2.0e-4 # [m] referenced sole this close to the other's height: down
+      landing_wait: 0.02       # [s] down this long and still unloaded: late
+      landing_speed: 0.1       # [m/s] a late foot's leg lengthens at this rate
       posture_gain: 4.0        # [1/s] torso attitude error to base rotation rate
       posture_deadband: 0.002   # [rad] attitude error ignored
       posture_leak_time: 1.0   # [s]

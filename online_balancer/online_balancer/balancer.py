@@ -19,7 +19,10 @@ Methods (named after their papers, SI units throughout):
    ``damping_gain`` x (measured - target) ankle torque; out of contact it returns to the
    reference.
 5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
-   length difference tracks the force shares (uneven floors, landing early or late).
+   length difference tracks the force shares (uneven floors, landing early or late). A foot
+   the reference has on the ground that carries nothing (it came down above a lower floor)
+   is lowered at ``landing_speed`` until it touches: the same length difference, moved at a
+   fixed rate because nothing stiff closes that loop yet (landing control).
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
    referenced roll and pitch.
 
@@ -153,6 +156,7 @@ class OnlineBalancer:
         self.posture = np.zeros(2)
         self._delta_prev = None
         self._de = np.zeros(2)
+        self._late = np.zeros(2)
         if self._attitude is not None:
             self._attitude.reset()
 
@@ -162,13 +166,14 @@ class OnlineBalancer:
             else self._attitude.rotation.copy()
         return (self.damping.copy(), self.force_difference, self.posture.copy(),
                 None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy(),
-                att)
+                att, self._late.copy())
 
     def restore(self, state):
-        d, f, p, dp, de, att = state
+        d, f, p, dp, de, att, late = state
         self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
         self._delta_prev = None if dp is None else dp.copy()
         self._de = de.copy()
+        self._late = late.copy()
         if self._attitude is not None:
             self._attitude.rotation = None if att is None else att.copy()
 
@@ -246,9 +251,16 @@ class OnlineBalancer:
                 - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
             # 5. Force difference (double support only).
+            # A foot the reference has down for landing_wait but unloaded is late: lengthen
+            # its leg (force_difference > 0 lowers the left sole).
+            late = self._planned_contact(ref, r_ref) & ~loaded & loaded.any()
+            self._late = np.where(late, self._late + dt, 0.0)
             if loaded.all():
                 want = (share[0] - share[1]) * fz.sum()
                 self.force_difference += dt * (g.force_gain * (want - (fz[0] - fz[1])))
+            elif self._late.max() > g.landing_wait:
+                sign = 1.0 if self._late[0] > self._late[1] else -1.0
+                self.force_difference += dt * g.landing_speed * sign
             self.force_difference -= dt * self.force_difference / g.force_leak_time
             self.force_difference = float(np.clip(self.force_difference, -g.force_limit,
                                                   g.force_limit))
@@ -265,6 +277,12 @@ class OnlineBalancer:
         return BalancerOutput(q, dq_ref, correction, dcm_error, offset, cop,
                               self.damping.copy(), self.force_difference, self.posture.copy(),
                               healthy)
+
+    def _planned_contact(self, ref, r_ref):
+        """(2,) bool: the referenced soles within landing_clearance [m] of the lower one,
+        heights along gravity in the referenced attitude ``r_ref``."""
+        h = (ref.sole_pos @ r_ref.T)[:, 2]
+        return h - h.min() < self.gains.landing_clearance
 
     def _joint_correction(self, ref):
         """(36,) leg joint changes [rad] that realise the sole twists of loops 4-6."""

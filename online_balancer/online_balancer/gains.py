@@ -39,7 +39,10 @@ class BalancerGains:
 
     Foot force difference control (Kajita 2010 III-D): the legs' length difference changes at
     ``force_gain`` [m/(N s)] per N of (left - right) force error, leaks with
-    ``force_leak_time`` [s], at most ``force_limit`` [m].
+    ``force_leak_time`` [s], at most ``force_limit`` [m]. Landing control: a foot whose
+    referenced sole has been within ``landing_clearance`` [m] of the other's height for
+    ``landing_wait`` [s] (the reference has it down) but carries less than ``contact_force``
+    is late, and its leg lengthens at ``landing_speed`` [m/s] (within ``force_limit``).
 
     Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
@@ -66,6 +69,9 @@ class BalancerGains:
     force_gain: float = 2.0e-5
     force_leak_time: float = 1.0
     force_limit: float = 0.03
+    landing_clearance: float = 2.0e-4
+    landing_wait: float = 0.02
+    landing_speed: float = 0.1
     posture_gain: float = 4.0
     posture_deadband: float = 0.002
     posture_leak_time: float = 1.0

@@ -125,3 +125,48 @@ def test_the_joint_correction_realises_the_sole_twists():
     np.testing.assert_allclose(rel_r, np.eye(3), atol=1e-3)
     rel_l = (turn @ ref.sole_rot[0]).T @ new.sole_rot[0]
     assert math.atan2(rel_l[0, 2], rel_l[0, 0]) == pytest.approx(0.02, abs=1e-3)
+
+
+def _sole_height_difference(q):
+    """Right minus left sole height [m] in base_link (the reset pose's base is upright)."""
+    s = KIN.evaluate(q).sole_pos
+    return s[1, 2] - s[0, 2]
+
+
+def _left_carries_all():
+    return Measurement(Q, FLAT, np.array([[0.0, 0.0, 480.0], [0.0, 0.0, 0.0]]), np.zeros((2, 3)))
+
+
+def test_a_late_foot_is_lowered_at_the_landing_speed_within_the_limit():
+    """The reference has both soles down, the right carries nothing (the floor under it is
+    lower): after landing_wait its leg lengthens at landing_speed, bounded by force_limit."""
+    bal = _balancer()
+    g = bal.gains
+    m = _left_carries_all()
+    out = None
+    for _ in range(int(round(0.1 / DT))):
+        out = bal.step(REF, m, DT)
+    lowered = -_sole_height_difference(out.q)
+    # 0.1 s, less the wait, at 0.1 m/s, less the 1 s leak: about 7.7 mm.
+    expected = g.landing_speed * (0.1 - g.landing_wait) * (1.0 - 0.05 / g.force_leak_time)
+    assert lowered == pytest.approx(expected, rel=0.1)
+    assert out.force_difference < 0.0                 # right leg longer
+    for _ in range(2000):
+        out = bal.step(REF, m, DT)
+    assert abs(out.force_difference) <= g.force_limit + 1e-12
+    assert -_sole_height_difference(out.q) == pytest.approx(g.force_limit, rel=0.05)
+
+
+def test_a_foot_the_reference_has_in_the_air_is_not_lowered():
+    """Same measurement, but the reference lifts the right sole 2 cm (a swing): no landing."""
+    q = Q.copy()
+    q[9] -= 0.08      # r_hip_pitch, knee and ankle pitch: the sole lifts, staying level
+    q[10] += 0.16
+    q[11] -= 0.08
+    assert _sole_height_difference(q) > 0.01
+    bal = _balancer()
+    m = _left_carries_all()
+    ref = Reference(q, np.zeros(36))
+    for _ in range(300):
+        out = bal.step(ref, m, DT)
+    assert out.force_difference == 0.0
