@@ -4,8 +4,9 @@ The robot has fallen when any of these holds:
 
 - the root (``base_link``) is more than ``max_root_drop`` [m] below its standing height
   (its height right after reset, soles on the ground);
-- the root is tilted more than ``max_tilt`` [rad] from upright (angle between the root's
-  z axis and the world's z axis);
+- the root is tilted more than ``max_tilt`` [rad] from the attitude its reference gives it
+  (angle between the root's z axis and the referenced one, h7_description.attitude: a torso
+  posture command tilts the root on purpose), or from upright when no reference is given;
 - a link other than the allowed ground links (the foot and toe links) touches the ground;
 - optionally (``leg_self_collision_is_fall``), the two legs touch each other.
 """
@@ -43,13 +44,15 @@ class FallThresholds:
 class FallStatus:
     """Result of the fall check: ``fallen`` and why (``reasons``, empty when standing).
 
-    ``root_drop`` [m] (positive = below standing height), ``tilt`` [rad].
+    ``root_drop`` [m] (positive = below standing height), ``tilt`` [rad] from upright,
+    ``tilt_error`` [rad] from the referenced attitude (= ``tilt`` without a reference).
     """
 
     fallen: bool
     root_drop: float
     tilt: float
     reasons: tuple = field(default_factory=tuple)
+    tilt_error: float = None
 
 
 def tilt_of(quaternion_xyzw):
@@ -64,24 +67,39 @@ def tilt_of(quaternion_xyzw):
     return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
 
 
+def _matrix(q):
+    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
 def check_fall(root_height, standing_height, base_orientation, ground_links=(),
-               leg_self_collisions=(), thresholds=FallThresholds()):
+               leg_self_collisions=(), thresholds=FallThresholds(), reference_attitude=None):
     """Evaluate the fall criteria.
 
     ``root_height`` and ``standing_height`` [m] in ``odom``; ``base_orientation`` (x, y, z, w);
     ``ground_links``: names of the robot links touching the ground; ``leg_self_collisions``:
-    pairs of leg links of different legs in contact.
+    pairs of leg links of different legs in contact; ``reference_attitude``: (3, 3) the base
+    attitude the joint references give (h7_description.referenced_base_attitude), or None
+    (upright).
     """
     drop = float(standing_height - root_height)
     tilt = float(tilt_of(base_orientation))
+    error = tilt if reference_attitude is None else \
+        hd.tilt_from(_matrix(base_orientation), reference_attitude)
     reasons = []
     if drop > thresholds.max_root_drop:
         reasons.append(f"root {drop:.3f} m below standing height")
-    if tilt > thresholds.max_tilt:
-        reasons.append(f"tilt {math.degrees(tilt):.1f} deg")
+    if error > thresholds.max_tilt:
+        reasons.append(f"tilt {math.degrees(error):.1f} deg" + (
+            "" if reference_attitude is None else
+            f" from its reference ({math.degrees(tilt):.1f} deg from upright)"))
     bad = sorted(set(ground_links) - set(thresholds.allowed_ground_links))
     if bad:
         reasons.append("ground contact of " + ", ".join(bad))
     if thresholds.leg_self_collision_is_fall and leg_self_collisions:
         reasons.append("legs collide: " + ", ".join(f"{a}/{b}" for a, b in leg_self_collisions))
-    return FallStatus(fallen=bool(reasons), root_drop=drop, tilt=tilt, reasons=tuple(reasons))
+    return FallStatus(fallen=bool(reasons), root_drop=drop, tilt=tilt, reasons=tuple(reasons),
+                      tilt_error=error)

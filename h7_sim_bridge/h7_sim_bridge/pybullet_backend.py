@@ -40,7 +40,7 @@ import pybullet as p
 
 import h7_description as hd
 
-from online_balancer import Measurement, OnlineBalancer, Reference
+from online_balancer import LegKinematics, Measurement, OnlineBalancer, Reference
 
 from .backend import SimBackend
 from .config import SimConfig
@@ -116,6 +116,8 @@ class PyBulletBackend(SimBackend):
         self.balancer = OnlineBalancer(self.config.balancer) \
             if self.config.balancer.enabled else None
         self.balancer_output = None
+        # The fall criterion's referenced attitude comes from the joint references' kinematics.
+        self._ref_kin = self.balancer.kin if self.balancer is not None else LegKinematics()
         self._zmp_in_base = None
         self._pushes = PushSchedule()
         # Indices (into joint_names) and PyBullet ids of the ankle pitch and roll joints, in
@@ -609,8 +611,10 @@ class PyBulletBackend(SimBackend):
                                   min_normal_force=cp.min_normal_force)
         gyro, accel = self._noise.imu_rates(imu_rot.T @ omega, imu_rot.T @ specific_force)
         legs, other = self._self_contacts()
+        ref = self._ref_kin.evaluate(self._q_ref)
         fall = check_fall(base_pos[2], self._standing_height, base_orn, ground, legs,
-                          self.config.fall)
+                          self.config.fall,
+                          hd.referenced_base_attitude(ref.sole_pos, ref.sole_rot))
         return Observation(
             time=self.time, joint_positions=q, joint_velocities=dq, joint_efforts=tau,
             base_position=base_pos, base_orientation=base_orn,

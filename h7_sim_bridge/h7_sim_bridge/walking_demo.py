@@ -51,10 +51,11 @@ from .fall import FallThresholds
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
 
-#: Standing height drop and tilt that count as a fall [m, rad]: the simulator's definition
-#: (h7_sim_bridge.fall.FallThresholds), applied again to the whole /odom record.
+#: Standing height drop that counts as a fall [m]: the simulator's definition
+#: (h7_sim_bridge.fall.FallThresholds), applied again to the whole /odom record. Its tilt
+#: criterion is from the attitude the references give the base (a torso posture tilts it on
+#: purpose), which /odom alone does not know: the simulator's fall report carries it.
 FALL_DROP = FallThresholds().max_root_drop
-FALL_TILT = FallThresholds().max_tilt
 #: Two start times closer than this [ns] name the same trajectory: the manager's accepted
 #: event carries the start as a decimal string [s] that comes back through a float, the
 #: messages' header stamps are exact integers (2 us: far below any two starts' spacing).
@@ -550,15 +551,17 @@ def _steps_walked(contacts):
     return steps
 
 
-def fall_verdict(reported, reasons, safe_stops, drop, tilt):
+def fall_verdict(reported, reasons, safe_stops, drop):
     """(fell, reasons) of a run: the simulator ``reported`` a fall (with its ``reasons``), the
     manager reacted to one (``safe_stops``: [(sim time [s], reason)]), or the root seen on
-    /odom dropped ``drop`` [m] > FALL_DROP or tilted ``tilt`` [rad] > FALL_TILT. The manager's
-    reaction counts: the run stops on it, and the simulator's report may still be on its way."""
+    /odom dropped ``drop`` [m] > FALL_DROP. The manager's reaction counts: the run stops on
+    it, and the simulator's report may still be on its way."""
     reasons = list(reasons)
     if not reasons:
         reasons = [f"the manager's fall reaction at {t:.2f} s: {r}" for t, r in safe_stops]
-    fell = bool(reported or safe_stops or drop > FALL_DROP or tilt > FALL_TILT)
+        if not reasons and drop > FALL_DROP:
+            reasons = [f"root {drop:.3f} m below standing height on /odom"]
+    fell = bool(reported or safe_stops or drop > FALL_DROP)
     return fell, reasons
 
 
@@ -571,7 +574,7 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
         z0 = od[0, 3]
         drop = float(z0 - od[:, 3].min())
         tilt = float(od[:, 5].max())
-        fell, reasons = fall_verdict(mon.fell, mon.fall_reasons, mon.safe_stops, drop, tilt)
+        fell, reasons = fall_verdict(mon.fell, mon.fall_reasons, mon.safe_stops, drop)
         yaw = np.unwrap(od[:, 4])
         out.update({
             "fell": bool(fell), "fall_reasons": reasons,

@@ -60,13 +60,31 @@ def test_bad_thresholds_raise():
 def test_a_run_the_manager_stopped_for_a_fall_counts_as_fallen():
     """The soak stops on the manager's fall reaction, sometimes before the simulator's fall
     report arrives: the run must still say it fell, and why."""
-    from h7_sim_bridge.walking_demo import FALL_TILT, fall_verdict
+    from h7_sim_bridge.walking_demo import FALL_DROP, fall_verdict
 
     stops = [(10.14, "tilt 21.1 deg > 20.0 deg")]
-    fell, reasons = fall_verdict(False, [], stops, 0.01, math.radians(18.0))
+    fell, reasons = fall_verdict(False, [], stops, 0.01)
     assert fell and reasons == ["the manager's fall reaction at 10.14 s: tilt 21.1 deg > 20.0 deg"]
-    fell, reasons = fall_verdict(True, ["fallen: tilt 21.1 deg"], stops, 0.01, 0.3)
+    fell, reasons = fall_verdict(True, ["fallen: tilt 21.1 deg"], stops, 0.01)
     assert fell and reasons == ["fallen: tilt 21.1 deg"]
-    assert fall_verdict(False, [], [], 0.01, FALL_TILT - 0.01) == (False, [])
-    assert fall_verdict(False, [], [], 0.01, FALL_TILT + 0.01)[0]
-    assert fall_verdict(False, [], [], 0.2, 0.0)[0]
+    assert fall_verdict(False, [], [], FALL_DROP - 0.01) == (False, [])
+    fell, reasons = fall_verdict(False, [], [], FALL_DROP + 0.01)
+    assert fell and "below standing height on /odom" in reasons[0]
+
+
+def _rot_x(deg):
+    a = math.radians(deg)
+    return np.array([[1.0, 0.0, 0.0], [0.0, math.cos(a), -math.sin(a)],
+                     [0.0, math.sin(a), math.cos(a)]])
+
+
+def test_tilt_from_the_referenced_attitude():
+    """A root rolled 25 deg where its references roll it 18 deg (a torso posture) stands; 25
+    deg against -5 deg referenced is a fall, reported with both angles."""
+    assert check_fall(0.543, 0.543, _tilted(25.0)).fallen
+    s = check_fall(0.543, 0.543, _tilted(25.0), reference_attitude=_rot_x(18.0))
+    assert not s.fallen
+    assert s.tilt == pytest.approx(math.radians(25.0))
+    assert s.tilt_error == pytest.approx(math.radians(7.0))
+    s = check_fall(0.543, 0.543, _tilted(25.0), reference_attitude=_rot_x(-5.0))
+    assert s.fallen and "30.0 deg from its reference (25.0 deg from upright)" in s.reasons[0]

@@ -87,7 +87,8 @@ trajectory_manager:
     stall_resend_period: 0.2
 
     # --- fall reaction (fall_reaction.py) ---
-    # [rad] /imu tilt (base z against up) that is a fall (20 deg, as the simulator's criterion):
+    # [rad] /imu tilt from the attitude the references give the base (base z against the
+    # referenced one) that is a fall (20 deg, as the simulator's criterion):
     # safe_stop for good, no more requests, the reference of that instant held.
     fall_tilt: 0.3490658504
     # false: no reaction to a fall (the robot keeps being commanded).

@@ -28,6 +28,21 @@ def test_tilt_and_the_fall_threshold():
     assert not is_fall((math.nan, 0.0, 0.0, 1.0), p)[0]
 
 
+def _rot_x(angle):
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+
+def test_the_tilt_is_judged_from_the_referenced_attitude():
+    """A base rolled 0.45 rad (25.8 deg) on purpose (a torso posture) is not a fall; 0.45 rad
+    against a referenced -0.1 rad is (31.5 deg from it)."""
+    p = FallParams()
+    assert is_fall(_quat_about_x(0.45), p)[0]                     # upright reference
+    assert is_fall(_quat_about_x(0.45), p, _rot_x(0.40)) == (False, "")
+    fallen, reason = is_fall(_quat_about_x(0.45), p, _rot_x(-0.1))
+    assert fallen and "31.5 deg from its reference" in reason
+
+
 def _walking_manager():
     mgr = TrajectoryManager()
     now, reqs = 0.0, []

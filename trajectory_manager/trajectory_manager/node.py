@@ -21,7 +21,7 @@ import numpy as np
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
-from h7_description import JOINT_NAMES, urdf_path
+from h7_description import JOINT_NAMES, referenced_base_attitude, urdf_path
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
@@ -178,6 +178,7 @@ class TrajectoryManagerNode(Node):
         self.odometry = LegOdometry(SoleKinematics(_urdf_text(), JOINT_NAMES),
                                     self.odometry_params)
         self._imu_orientation = None      # last /imu orientation (x, y, z, w)
+        self._referenced_attitude = None  # (3, 3) base attitude the references give, or None
         # Recent sensor samples (stamp [s], value) to pair with /joint_states by stamp.
         self._imu_recent = collections.deque(maxlen=IMU_HISTORY)
         self._force_recent = [collections.deque(maxlen=IMU_HISTORY) for _ in SIDES]
@@ -399,7 +400,8 @@ class TrajectoryManagerNode(Node):
                 self._run_odometry()
         if self.manager.fallen is not None:
             return
-        fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall)
+        fallen, reason = is_fall((o.x, o.y, o.z, o.w), self.manager_params.fall,
+                                 self._referenced_attitude)
         if fallen:
             self.get_logger().error(f"fall detected at {self._now():.3f} s: {reason}: "
                                     "safe_stop, no more walking commands")
@@ -664,6 +666,11 @@ class TrajectoryManagerNode(Node):
 
     def _publish_executed(self, now):
         ref = self.manager.reference_at(np.array([now]))
+        # The fall reaction's referenced base attitude, refreshed at the executed period.
+        fk = self.odometry.kin.solve(ref.positions[0])
+        soles = [fk[SOLE_FRAMES[s]] for s in SIDES]
+        self._referenced_attitude = referenced_base_attitude([p for p, _ in soles],
+                                                             [r for _, r in soles])
         self.pub_executed.publish(JointState(
             header=Header(stamp=to_stamp(now)), name=list(JOINT_NAMES),
             position=_darray(ref.positions[0]), velocity=_darray(ref.velocities[0])))

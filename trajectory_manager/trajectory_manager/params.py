@@ -168,8 +168,9 @@ class StreamParams:
 class FallParams:
     """Fall reaction (fall_reaction.py).
 
-    fall_tilt [rad]: IMU tilt (base z axis against gravity's up) that counts as a fall, 20 deg
-        like the simulator's own fall criterion.
+    fall_tilt [rad]: IMU tilt from the base attitude the references give (base z axis against
+        the referenced one, h7_description.attitude) that counts as a fall, 20 deg like the
+        simulator's own fall criterion.
     fall_reaction: false only reports nothing and keeps walking (monitoring elsewhere).
     """
 

@@ -1,0 +1,43 @@
+"""The base's attitude against the one its reference gives it: the tilt a fall is judged by.
+
+A torso posture command tilts ``base_link`` on purpose (up to about 18 deg with the generator's
+roll and pitch limits together), so "tilted more than 20 deg from upright" would call a robot
+that does what it was told a fall. What counts is the tilt *from the referenced attitude*: the
+one that puts the referenced stance sole flat on the ground (every planned sole is flat), from
+the joint references alone, so a robot's controller and the simulator compute it the same way.
+
+Rotations are (3, 3) matrices, base_link to a gravity-aligned frame (z up); yaw never enters.
+"""
+
+import math
+
+import numpy as np
+
+
+def yaw_free(rotation):
+    """``rotation`` with its yaw (heading of its x axis) removed: Rz(-yaw) R."""
+    r = np.asarray(rotation, float)
+    yaw = math.atan2(r[1, 0], r[0, 0])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ r
+
+
+def referenced_base_attitude(sole_positions, sole_rotations):
+    """The base attitude (3, 3), yaw removed, that puts the lower of the referenced soles flat.
+
+    sole_positions (2, 3) [m] and sole_rotations (2, 3, 3): each sole frame in base_link, from
+    the joint references (forward kinematics). The lower sole is the one further along the
+    base's -z; in double support both are flat and either gives the same attitude.
+    """
+    pos = np.asarray(sole_positions, float)
+    rot = np.asarray(sole_rotations, float)
+    stance = int(np.argmin(pos[:, 2]))
+    return yaw_free(rot[stance].T)
+
+
+def tilt_from(rotation, reference=None):
+    """Angle [rad] between the z axis of ``rotation`` and that of ``reference`` (both yaw
+    removed); against upright when ``reference`` is None."""
+    z = yaw_free(rotation)[:, 2]
+    z_ref = np.array([0.0, 0.0, 1.0]) if reference is None else yaw_free(reference)[:, 2]
+    return math.acos(max(-1.0, min(1.0, float(z @ z_ref))))
