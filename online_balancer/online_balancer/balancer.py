@@ -38,6 +38,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import h7_description as hd
+
 from .attitude_filter import AttitudeFilter
 from .errors import InvalidMeasurement
 from .gains import BalancerGains
@@ -111,11 +113,8 @@ def _dead(x, band):
     return np.sign(x) * np.maximum(np.abs(x) - band, 0.0)
 
 
-def tilt(rotation):
-    """The rotation (3, 3) with its yaw removed: Rz(-yaw) R, yaw of R's x axis."""
-    yaw = math.atan2(rotation[1, 0], rotation[0, 0])
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ rotation
+#: The rotation (3, 3) with its yaw removed: Rz(-yaw) R, yaw of R's x axis.
+tilt = hd.yaw_free
 
 
 def roll_pitch(rotation):
@@ -250,7 +249,7 @@ class OnlineBalancer:
             rate = np.where(loaded[:, None], g.damping_gain_applied * err, 0.0) \
                 - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
-            # 5. Force difference (double support only).
+            # 5. Force difference (measured double support), and landing control.
             # A foot the reference has down for landing_wait but unloaded is late: lengthen
             # its leg (force_difference > 0 lowers the left sole).
             late = self._planned_contact(ref, r_ref) & ~loaded & loaded.any()
