@@ -1,6 +1,7 @@
 """Soak: the whole walking system (lockstep) under seeded random teleop, watched for falls.
 
     python bench/soak.py --minutes M --seed S [--json] [--out DIR] [--record] [--window T0 T1]
+                         [--sim-param NAME=VALUE ...]
 
 Starts the four nodes (and optionally the recorder) as processes on a private ROS_DOMAIN_ID
 and plays a random teleop script: velocities anywhere in and beyond the planner's range,
@@ -42,8 +43,8 @@ from std_msgs.msg import String
 
 from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from h7_sim_bridge.progress import ProgressLine
-from h7_sim_bridge.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_params,
-                                        summarize)
+from h7_sim_bridge.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_param,
+                                        sim_params, summarize)
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
 ARM_PRESETS = ("arms_down", "arms_forward", "right_hand_raised", "carrying", "no_such_preset")
@@ -424,14 +425,18 @@ def main(argv=None):
                         help="robot-side feedback (walking_demo.FEEDBACK)")
     parser.add_argument("--model-error", choices=["none", "realistic"], default="none",
                         help="simulated robot different from the model (seeded by --seed)")
+    parser.add_argument("--sim-param", action="append", default=[], type=sim_param,
+                        metavar="NAME=VALUE", help="set an h7_sim_bridge parameter (repeat), "
+                        "e.g. balancer.posture_gain=1.0")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     scenario = random_scenario(args.minutes, args.seed)
     if args.window:
         scenario = scenario_window(scenario, *args.window)
     log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
-    summary = run(scenario, args.out, sim_params(args.feedback, args.model_error, args.seed),
-                  record=args.record, log=log)
+    params = sim_params(args.feedback, args.model_error, args.seed)
+    params["h7_sim_bridge"].update(dict(args.sim_param))
+    summary = run(scenario, args.out, params, record=args.record, log=log)
     summary["seed"] = args.seed
     out = {k: summary.get(k) for k in SOAK_KEYS}
     out.update({"seed": args.seed, "feedback": args.feedback, "model_error": args.model_error,

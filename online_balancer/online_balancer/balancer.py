@@ -20,8 +20,8 @@ Methods (named after their papers, SI units throughout):
    reference.
 5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
    length difference tracks the force shares (uneven floors, landing early or late). A foot
-   the reference has on the ground that carries nothing (it came down above a lower floor)
-   is lowered at ``landing_speed`` until it touches: the same length difference, moved at a
+   the reference has on the ground and the commanded ZMP loads, but that carries nothing (it
+   came down above a lower floor), is lowered at ``landing_speed`` until it touches: the same length difference, moved at a
    fixed rate because nothing stiff closes that loop yet (landing control).
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
    referenced roll and pitch.
@@ -250,9 +250,15 @@ class OnlineBalancer:
                 - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
             # 5. Force difference (measured double support), and landing control.
-            # A foot the reference has down for landing_wait but unloaded is late: lengthen
-            # its leg (force_difference > 0 lowers the left sole).
-            late = self._planned_contact(ref, r_ref) & ~loaded & loaded.any()
+            # A foot the reference has down, and that the commanded ZMP wants to carry more
+            # than contact_force, but that carries less, is late (after landing_wait): lengthen
+            # its leg (force_difference > 0 lowers the left sole). Early in a double support
+            # the plan's ZMP is still in the old stance sole and the new foot rightly carries
+            # nothing.
+            planned = self._planned_contact(ref, r_ref)
+            _, planned_share = distribute(zmp_sole, planned, self.half_length, self.half_width,
+                                          g.zmp_margin)
+            late = planned & ~loaded & loaded.any() & (planned_share * fz.sum() > g.contact_force)
             self._late = np.where(late, self._late + dt, 0.0)
             if loaded.all():
                 want = (share[0] - share[1]) * fz.sum()
