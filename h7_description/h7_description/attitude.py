@@ -14,6 +14,15 @@ import math
 import numpy as np
 
 
+def quaternion_matrix(quaternion_xyzw):
+    """Rotation (3, 3) of a quaternion (x, y, z, w), normalised first."""
+    x, y, z, w = np.asarray(quaternion_xyzw, float) / np.linalg.norm(quaternion_xyzw)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
 def yaw_free(rotation):
     """``rotation`` with its yaw (heading of its x axis) removed: Rz(-yaw) R."""
     r = np.asarray(rotation, float)

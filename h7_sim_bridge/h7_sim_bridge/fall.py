@@ -67,14 +67,6 @@ def tilt_of(quaternion_xyzw):
     return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
 
 
-def _matrix(q):
-    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def check_fall(root_height, standing_height, base_orientation, ground_links=(),
                leg_self_collisions=(), thresholds=FallThresholds(), reference_attitude=None):
     """Evaluate the fall criteria.
@@ -88,7 +80,7 @@ def check_fall(root_height, standing_height, base_orientation, ground_links=(),
     drop = float(standing_height - root_height)
     tilt = float(tilt_of(base_orientation))
     error = tilt if reference_attitude is None else \
-        hd.tilt_from(_matrix(base_orientation), reference_attitude)
+        hd.tilt_from(hd.quaternion_matrix(base_orientation), reference_attitude)
     reasons = []
     if drop > thresholds.max_root_drop:
         reasons.append(f"root {drop:.3f} m below standing height")

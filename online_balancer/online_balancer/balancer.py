@@ -113,23 +113,10 @@ def _dead(x, band):
     return np.sign(x) * np.maximum(np.abs(x) - band, 0.0)
 
 
-#: The rotation (3, 3) with its yaw removed: Rz(-yaw) R, yaw of R's x axis.
-tilt = hd.yaw_free
-
-
 def roll_pitch(rotation):
     """(roll, pitch) [rad] of a rotation Rz Ry Rx."""
     return np.array([math.atan2(rotation[2, 1], rotation[2, 2]),
                      -math.asin(max(-1.0, min(1.0, rotation[2, 0])))])
-
-
-def quat_matrix(q):
-    """Rotation (3, 3) of a unit quaternion x, y, z, w."""
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 class OnlineBalancer:
@@ -210,11 +197,11 @@ class OnlineBalancer:
             w = fz / fz.sum() if loaded.any() else np.full(2, 0.5)
             stance = int(np.argmax(w))
             # Attitude that makes the referenced stance sole flat (every planned sole is).
-            r_ref = tilt(ref.sole_rot[stance].T)
-            attitude = quat_matrix(quat / np.linalg.norm(quat))
+            r_ref = hd.yaw_free(ref.sole_rot[stance].T)
+            attitude = hd.quaternion_matrix(quat)
             if self._attitude is not None and gyro is not None:
                 attitude = self._attitude.update(attitude, gyro, dt)
-            r_meas = tilt(attitude)
+            r_meas = hd.yaw_free(attitude)
             # 1. CoM relative to each sole, measured minus referenced: (2, 2) [m].
             delta = (np.einsum("ij,kj->ki", r_meas, meas.com - meas.sole_pos)
                      - np.einsum("ij,kj->ki", r_ref, ref.com - ref.sole_pos))[:, :2]

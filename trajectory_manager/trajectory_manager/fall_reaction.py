@@ -2,15 +2,13 @@
 
 The IMU's tilt from the attitude the references give the base (the angle between the base z
 axis and the referenced one, h7_description.attitude; a torso posture command tilts the base
-on purpose) above ``fall_tilt`` [rad] (params.FallParams) latches a fall in the manager (``TrajectoryManager.fall``): it goes to
-``safe_stop``, stops asking for trajectories and holds the reference it had at that instant
-(a robot on the floor must not run the rest of a walk). Only a restart of the manager (or of
-simulated time) clears it.
+on purpose) above ``fall_tilt`` [rad] (params.FallParams) latches a fall in the manager
+(``TrajectoryManager.fall``): it goes to ``safe_stop``, stops asking for trajectories and
+holds the reference it had at that instant (a robot on the floor must not run the rest of a
+walk). Only a restart of the manager (or of simulated time) clears it.
 """
 
 import math
-
-import numpy as np
 
 import h7_description as hd
 
@@ -25,13 +23,6 @@ def tilt_of(x, y, z, w):
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
 
 
-def _matrix(x, y, z, w):
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
 def is_fall(orientation, params, reference=None):
     """(fallen, reason) for an IMU orientation (x, y, z, w), FallParams and the referenced base
     attitude (3, 3) (h7_description.referenced_base_attitude; None: upright)."""
@@ -39,8 +30,7 @@ def is_fall(orientation, params, reference=None):
     if not params.fall_reaction or not math.isfinite(tilt):
         return False, ""
     if reference is not None:
-        n = math.sqrt(sum(v * v for v in orientation))
-        tilt = hd.tilt_from(_matrix(*(v / n for v in orientation)), reference)
+        tilt = hd.tilt_from(hd.quaternion_matrix(orientation), reference)
     if tilt <= params.fall_tilt:
         return False, ""
     return True, (f"IMU tilt {math.degrees(tilt):.1f} deg"
