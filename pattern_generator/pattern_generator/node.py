@@ -49,6 +49,11 @@ QUEUE = 10
 #: Period [s] of the desired ZMP and torso path samples published with each trajectory (the
 #: manager resamples them at its own rates).
 PATH_SAMPLE_PERIOD = 0.02
+#: [rad] largest joint difference between the end of the last accepted trajectory and the pose
+#: the manager executes (/walking/executed) for that end to stand for the robot: the manager's
+#: own splice tolerance (trajectory_manager AcceptanceParams.max_position_jump), beyond which
+#: an answer from that end would be dropped as discontinuous.
+STANDING_POSE_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -224,6 +229,14 @@ def publish_indices(traj, period):
     if traj.next_connection_time is not None:
         keep.append([traj.index_at(traj.next_connection_time)])
     return np.unique(np.concatenate(keep)).astype(int)
+
+
+def standing_pose_agrees(traj, executed_q, tolerance=STANDING_POSE_TOLERANCE):
+    """True unless the manager's executed pose ``executed_q`` (36,) [rad] (None: not known)
+    differs from the last sample of ``traj`` by more than ``tolerance`` [rad] in a joint."""
+    if executed_q is None:
+        return True
+    return float(np.abs(np.asarray(traj.q[-1], float) - executed_q).max()) <= tolerance
 
 
 def standing_from_joints(t2, q):
@@ -477,11 +490,19 @@ class PatternGeneratorNode(Node):
         """Standing state at t2: the end of ``traj`` (default: the last accepted trajectory),
         else the pose the manager executes (/walking/executed: after a restart of this node),
         else the start pose."""
-        traj = traj if traj is not None else self.trajectories.get(self.accepted)
+        named = traj is not None
+        traj = traj if named else self.trajectories.get(self.accepted)
         if traj is None and self.executed_q is not None:
             return standing_from_joints(t2, self.executed_q)
         if traj is None:
             return replace(self.initial_standing, time=t2)
+        if not named and not standing_pose_agrees(traj, self.executed_q):
+            # The accepted event of the trajectory the manager really ended in was lost (a
+            # cut link): every answer from this end would be dropped as discontinuous.
+            self._warn(f"the end of {traj.trajectory_id} is not the pose the manager executes "
+                       "(/walking/executed): standing planned from the executed pose",
+                       key="standing_pose")
+            return standing_from_joints(t2, self.executed_q)
         return standing_at_end(traj, t2)
 
     def _on_request(self, msg):
