@@ -7,8 +7,8 @@ Starts the four nodes (and optionally the recorder) as processes on a private RO
 and plays a random teleop script: velocities anywhere in and beyond the planner's range,
 step cycles 0.7-2.0 s, torso postures (some beyond the generator's clamps), arm presets,
 a payload in the right hand on and off, stops and restarts. A fall is what walking_demo
-counts (root more than 0.15 m below standing, tilt over 20 deg from the referenced attitude, the sim's fall diagnostic)
-or any link but the soles touching the ground (the sim's 'h7_sim_bridge: contacts').
+counts (root more than 0.15 m below standing, tilt over 20 deg from the referenced attitude,
+the sim's fall diagnostic) or any link but the soles touching the ground (the sim's 'h7_sim_bridge: contacts').
 The last line printed with --json is the summary: sim_minutes, steps, falls,
 updates_accepted (degraded ones included), updates_degraded (the accepted updates the
 generator had to make milder, by what it gave up), updates_rejected (by reason),

@@ -16,9 +16,9 @@ measured ZMP with the desired one:
   figure a drift does not enter;
 and reports the balancer's DCM error (RMS per axis, its base-yaw frame), whether the robot
 fell (and when) and its largest tilt. ``--commands`` walks a command sequence instead
-(walking_demo's syntax, e.g. the demo's first four segments). ``--only`` switches on just the named ModelError fields
-of the preset (the rest stay off), to find which error costs what. Last line: one JSON object
-{"runs": [...]}.
+(walking_demo's syntax, e.g. the demo's first four segments). ``--only`` switches on just the
+named ModelError fields of the preset (the rest stay off), to find which error costs what.
+Last line: one JSON object {"runs": [...]}.
 """
 
 import argparse

@@ -44,9 +44,8 @@ def referenced_base_attitude(sole_positions, sole_rotations):
     return yaw_free(rot[stance].T)
 
 
-def tilt_from(rotation, reference=None):
+def tilt_from(rotation, reference):
     """Angle [rad] between the z axis of ``rotation`` and that of ``reference`` (both yaw
-    removed); against upright when ``reference`` is None."""
-    z = yaw_free(rotation)[:, 2]
-    z_ref = np.array([0.0, 0.0, 1.0]) if reference is None else yaw_free(reference)[:, 2]
-    return math.acos(max(-1.0, min(1.0, float(z @ z_ref))))
+    removed)."""
+    z = yaw_free(rotation)[:, 2] @ yaw_free(reference)[:, 2]
+    return math.acos(max(-1.0, min(1.0, float(z))))

@@ -20,7 +20,8 @@ def test_yaw_never_enters():
     r = _rot((1, 0, 0), 0.2) @ _rot((0, 1, 0), 0.1)
     for yaw in (0.0, 1.0, -2.5):
         turned = _rot((0, 0, 1), yaw) @ r
-        assert hd.tilt_from(turned) == pytest.approx(hd.tilt_from(r), abs=1e-12)
+        assert hd.tilt_from(turned, np.eye(3)) == pytest.approx(hd.tilt_from(r, np.eye(3)),
+                                                                abs=1e-12)
         assert hd.tilt_from(turned, r) == pytest.approx(0.0, abs=1e-7)
 
 

@@ -42,7 +42,8 @@ class BalancerGains:
     ``force_leak_time`` [s], at most ``force_limit`` [m]. Landing control: a foot whose
     referenced sole has been within ``landing_clearance`` [m] of the other's height for
     ``landing_wait`` [s] (the reference has it down), whose share of the commanded ZMP is
-    more than ``contact_force``, but that carries less, is late, and its leg lengthens at ``landing_speed`` [m/s] (within ``force_limit``).
+    more than ``contact_force``, but that carries less, is late, and its leg lengthens at
+    ``landing_speed`` [m/s] (within ``force_limit``).
 
     Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
