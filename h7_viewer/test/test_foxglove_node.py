@@ -38,9 +38,17 @@ def server(request, tmp_path):
     pub_od = node.create_publisher(Odometry, "/odom", 10)
     executor = SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
-    spin = threading.Thread(target=executor.spin, daemon=True)
-    spin.start()
     stop = threading.Event()
+
+    def spin_until_stopped():
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    # rclpy's Executor.shutdown destroys its guard condition without waiting for a spin in
+    # another thread to leave rcl_wait (a segfault in CI), so the spinning thread is joined
+    # before anything the wait set holds is destroyed.
+    spin = threading.Thread(target=spin_until_stopped, daemon=True)
+    spin.start()
 
     def publish():
         k = 0
@@ -64,6 +72,7 @@ def server(request, tmp_path):
     yield node
     stop.set()
     pub.join()
+    spin.join(timeout=5)
     node.close()
     executor.shutdown()
     node.destroy_node()

@@ -96,15 +96,25 @@ def ros():
     node = rclpy.create_node("recorder_test_publisher", context=ctx)
     executor = rclpy.executors.SingleThreadedExecutor(context=ctx)
     executor.add_node(node)
-    thread = threading.Thread(target=executor.spin, daemon=True)
+    stop = threading.Event()
+
+    def spin():
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.05)
+
+    # rclpy's Executor.shutdown destroys its guard condition without waiting for a spin in
+    # another thread to leave rcl_wait (a segfault in CI), so the thread is stopped and joined
+    # before anything the wait set holds is destroyed.
+    thread = threading.Thread(target=spin, daemon=True)
     thread.start()
     try:
         yield node
     finally:
+        stop.set()
+        thread.join(timeout=5)
         executor.shutdown()
         node.destroy_node()
         rclpy.shutdown(context=ctx)
-        thread.join(timeout=5)
 
 
 def _start_recorder(output, *extra):
