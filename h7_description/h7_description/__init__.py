@@ -3,7 +3,8 @@
 Every robot constant the other packages use comes from here.
 """
 
-from .attitude import quaternion_matrix, referenced_base_attitude, tilt_from, yaw_free
+from .attitude import (quaternion_matrix, referenced_base_attitude, tilt_from, tilt_of,
+                       yaw_free)
 from .loaders import load_pinocchio, load_pybullet
 from .model import (
     JointLimit,
@@ -47,5 +48,5 @@ __all__ = [
     "SOURCE_TO_URDF_LINK", "TOE_LINKS", "JointLimit", "LegGeometry", "config_path", "data_path",
     "joint_limit_arrays", "joint_limits", "leg_geometry", "load_pinocchio", "load_pybullet",
     "reset_pose", "reset_pose_array", "robot_config", "share_dir", "source_model", "urdf_path",
-    "quaternion_matrix", "referenced_base_attitude", "tilt_from", "yaw_free",
+    "quaternion_matrix", "referenced_base_attitude", "tilt_from", "tilt_of", "yaw_free",
 ]

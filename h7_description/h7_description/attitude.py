@@ -15,12 +15,33 @@ import numpy as np
 
 
 def quaternion_matrix(quaternion_xyzw):
-    """Rotation (3, 3) of a quaternion (x, y, z, w), normalised first."""
-    x, y, z, w = np.asarray(quaternion_xyzw, float) / np.linalg.norm(quaternion_xyzw)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    """Rotations (..., 3, 3) of quaternions (..., 4) in (x, y, z, w) order, normalised first
+    (a frame's orientation: its axes as the columns, in the parent frame)."""
+    q = np.asarray(quaternion_xyzw, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    r = np.stack([
+        1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+        2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+        2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y),
+    ], axis=-1)
+    return r.reshape(q.shape[:-1] + (3, 3))
+
+
+def tilt_of(quaternion_xyzw):
+    """Angle [rad] between the z axis of a frame with orientation (x, y, z, w) and world up.
+
+    Vectorised: (..., 4) -> (...,); NaN where the quaternion is not one (zero norm or not
+    finite), so a sensor's garbage is never read as upright.
+    """
+    q = np.asarray(quaternion_xyzw, dtype=float)
+    n = np.linalg.norm(q, axis=-1)
+    valid = np.isfinite(n) & (n > 1e-9)
+    safe = np.where(valid, n, 1.0)
+    x, y = q[..., 0] / safe, q[..., 1] / safe
+    # R[2, 2] of the rotation matrix: the cosine of the tilt.
+    tilt = np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
+    return np.where(valid, tilt, np.nan)
 
 
 def yaw_free(rotation):

@@ -36,3 +36,18 @@ def test_the_lower_sole_flat_gives_the_base_attitude():
     np.testing.assert_allclose(att, base, atol=1e-12)
     assert hd.tilt_from(base, att) == pytest.approx(0.0, abs=1e-7)
     assert hd.tilt_from(_rot((0, 1, 0), 0.5), att) == pytest.approx(0.2)
+
+
+def test_tilt_of_a_quaternion_vectorised_and_nan_for_garbage():
+    def about_x(deg):
+        a = math.radians(deg) / 2
+        return (math.sin(a), 0.0, 0.0, math.cos(a))
+
+    q = np.array([about_x(d) for d in (0, 10, 30, 19)])
+    np.testing.assert_allclose(np.degrees(hd.tilt_of(q)), [0, 10, 30, 19], atol=1e-9)
+    assert hd.tilt_of(2.0 * np.array(about_x(30))) == pytest.approx(math.radians(30))
+    bad = hd.tilt_of([[0.0, 0.0, 0.0, 0.0], [math.nan, 0.0, 0.0, 1.0], [0, 0, 0, 1.0]])
+    assert np.isnan(bad[:2]).all() and bad[2] == 0.0
+    # The same angle as the tilt from an upright reference.
+    r = hd.quaternion_matrix(about_x(25))
+    assert hd.tilt_of(about_x(25)) == pytest.approx(hd.tilt_from(r, np.eye(3)))

@@ -15,14 +15,14 @@ from .errors import (
     SimBridgeError,
     UnknownLink,
 )
-from .fall import GROUND_LINKS, FallStatus, FallThresholds, check_fall, tilt_of
+from .fall import GROUND_LINKS, FallStatus, FallThresholds, check_fall
 from .observation import SIDES, Observation
 from .zmp import measured_zmp, sole_cop, wrench_in_world
 
 __all__ = [
     "SimBackend", "ContactParams", "PayloadLimits", "ServoGains", "SimConfig", "BackendClosed",
     "InvalidConfig", "InvalidPayload", "InvalidReference", "SimBridgeError", "UnknownLink",
-    "GROUND_LINKS", "FallStatus", "FallThresholds", "check_fall", "tilt_of", "SIDES",
+    "GROUND_LINKS", "FallStatus", "FallThresholds", "check_fall", "SIDES",
     "Observation", "measured_zmp", "sole_cop", "wrench_in_world", "PyBulletBackend",
 ]
 

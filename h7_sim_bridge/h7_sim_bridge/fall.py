@@ -14,7 +14,6 @@ The robot has fallen when any of these holds:
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
 
 import h7_description as hd
 
@@ -55,18 +54,6 @@ class FallStatus:
     tilt_error: float = None
 
 
-def tilt_of(quaternion_xyzw):
-    """Angle [rad] between the z axis of a frame with orientation (x, y, z, w) and world z.
-
-    Vectorised: ``quaternion_xyzw`` (..., 4) -> (...,).
-    """
-    q = np.asarray(quaternion_xyzw, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    x, y = q[..., 0], q[..., 1]
-    # R[2, 2] of the rotation matrix: cosine of the tilt.
-    return np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0))
-
-
 def check_fall(root_height, standing_height, base_orientation, ground_links=(),
                leg_self_collisions=(), thresholds=FallThresholds(), reference_attitude=None):
     """Evaluate the fall criteria.
@@ -78,7 +65,7 @@ def check_fall(root_height, standing_height, base_orientation, ground_links=(),
     (upright).
     """
     drop = float(standing_height - root_height)
-    tilt = float(tilt_of(base_orientation))
+    tilt = float(hd.tilt_of(base_orientation))
     error = tilt if reference_attitude is None else \
         hd.tilt_from(hd.quaternion_matrix(base_orientation), reference_attitude)
     reasons = []

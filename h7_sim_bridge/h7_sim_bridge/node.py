@@ -442,7 +442,7 @@ class SimBridgeNode(Node):
         (pose.orientation.x, pose.orientation.y, pose.orientation.z,
          pose.orientation.w) = obs.base_orientation.tolist()
         # nav_msgs/Odometry: the twist is expressed in child_frame_id (base_link).
-        rot = _matrix(obs.base_orientation)
+        rot = hd.quaternion_matrix(obs.base_orientation)
         v, w_ = rot.T @ obs.base_linear_velocity, rot.T @ obs.base_angular_velocity
         tw = od.twist.twist
         tw.linear.x, tw.linear.y, tw.linear.z = v.tolist()
@@ -544,14 +544,6 @@ class SimBridgeNode(Node):
     def destroy_node(self):
         self._backend.close()
         return super().destroy_node()
-
-
-def _matrix(q):
-    x, y, z, w = q
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
 def _spin(node):

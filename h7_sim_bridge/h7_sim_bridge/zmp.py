@@ -14,6 +14,8 @@ sole origins on the ground plane (finite, never NaN).
 
 import numpy as np
 
+import h7_description as hd
+
 from .errors import InvalidReference
 
 
@@ -24,26 +26,13 @@ def cross(a, b):
     return np.stack([a2 * b3 - a3 * b2, a3 * b1 - a1 * b3, a1 * b2 - a2 * b1], axis=-1)
 
 
-def quaternion_to_matrix(q_xyzw):
-    """Rotation matrices (..., 3, 3) of unit quaternions (..., 4) in (x, y, z, w) order."""
-    q = np.asarray(q_xyzw, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    x, y, z, w = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    r = np.stack([
-        1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-        2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-        2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y),
-    ], axis=-1)
-    return r.reshape(q.shape[:-1] + (3, 3))
-
-
 def wrench_in_world(sole_position, sole_orientation, force, torque):
     """Sole wrenches moved to the world frame about the world origin.
 
     ``sole_position`` (..., 3) [m], ``sole_orientation`` (..., 4) xyzw, ``force`` (..., 3) [N]
     and ``torque`` (..., 3) [N m] in the sole frame -> (force_w, torque_w), each (..., 3).
     """
-    r = quaternion_to_matrix(sole_orientation)
+    r = hd.quaternion_matrix(sole_orientation)
     f_w = (r @ np.asarray(force, dtype=float)[..., None])[..., 0]
     t_w = (r @ np.asarray(torque, dtype=float)[..., None])[..., 0]
     t_w = t_w + cross(np.asarray(sole_position, dtype=float), f_w)

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from h7_sim_bridge import FallThresholds, InvalidConfig, check_fall, tilt_of
+from h7_sim_bridge import FallThresholds, InvalidConfig, check_fall
 
 UP = (0, 0, 0, 1.0)
 
@@ -28,14 +28,8 @@ def test_root_drop_threshold():
 
 
 def test_tilt_threshold():
-    assert tilt_of(_tilted(19.0)) == pytest.approx(math.radians(19.0))
     assert not check_fall(0.543, 0.543, _tilted(19.5)).fallen
     assert check_fall(0.543, 0.543, _tilted(20.5)).fallen
-
-
-def test_tilt_vectorised():
-    q = np.array([_tilted(d) for d in (0, 10, 30)])
-    np.testing.assert_allclose(np.degrees(tilt_of(q)), [0, 10, 30], atol=1e-9)
 
 
 def test_other_link_on_ground_is_a_fall():

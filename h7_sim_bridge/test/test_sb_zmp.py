@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from h7_sim_bridge import InvalidReference, measured_zmp, sole_cop, wrench_in_world
-from h7_sim_bridge.zmp import quaternion_to_matrix
+from h7_description import quaternion_matrix as quaternion_to_matrix
 
 IDENT = np.array([[0, 0, 0, 1.0], [0, 0, 0, 1.0]])
 SOLES = np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]])

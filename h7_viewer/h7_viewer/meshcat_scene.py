@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 
+import h7_description as hd
 from trajectory_manager.scene import COLOURS
 
 #: Meshcat paths.
@@ -71,11 +72,8 @@ def urdf_visuals(urdf_text, default_rgba=(0.6, 0.6, 0.65, 1.0)):
 
 def pose_matrix(xyz, quat):
     """4x4 homogeneous matrix from a position [m] and a quaternion (x, y, z, w)."""
-    x, y, z, w = quat
     m = np.eye(4)
-    m[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                 [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                 [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    m[:3, :3] = hd.quaternion_matrix(quat)
     m[:3, 3] = xyz
     return m
 

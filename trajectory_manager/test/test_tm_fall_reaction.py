@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from trajectory_manager import Phase, TrajectoryManager
-from trajectory_manager.fall_reaction import is_fall, tilt_of
+from trajectory_manager.fall_reaction import is_fall
 from trajectory_manager.params import FallParams
 from trajectory_manager.synthetic import arm_bump_trajectory
 
@@ -18,14 +18,13 @@ def _quat_about_x(angle):
 
 
 def test_tilt_and_the_fall_threshold():
-    assert tilt_of(*_quat_about_x(0.3)) == pytest.approx(0.3)
-    assert math.isnan(tilt_of(0.0, 0.0, 0.0, 0.0))
     p = FallParams()
     assert is_fall(_quat_about_x(0.3), p) == (False, "")
     fallen, reason = is_fall(_quat_about_x(0.5), p)
     assert fallen and "28.6 deg" in reason
     assert not is_fall(_quat_about_x(0.5), FallParams(fall_reaction=False))[0]
     assert not is_fall((math.nan, 0.0, 0.0, 1.0), p)[0]
+    assert not is_fall((0.0, 0.0, 0.0, 0.0), p)[0]
 
 
 def _rot_x(angle):

@@ -13,20 +13,10 @@ import math
 import h7_description as hd
 
 
-def tilt_of(x, y, z, w):
-    """Angle [rad] between the body z axis of the quaternion (x, y, z, w) and world up; NaN
-    for a quaternion that is not one (zero or non-finite)."""
-    n = math.sqrt(x * x + y * y + z * z + w * w)
-    if not math.isfinite(n) or n < 1e-9:
-        return math.nan
-    x, y = x / n, y / n
-    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
-
-
 def is_fall(orientation, params, reference=None):
     """(fallen, reason) for an IMU orientation (x, y, z, w), FallParams and the referenced base
     attitude (3, 3) (h7_description.referenced_base_attitude; None: upright)."""
-    tilt = tilt_of(*orientation)
+    tilt = float(hd.tilt_of(orientation))
     if not params.fall_reaction or not math.isfinite(tilt):
         return False, ""
     if reference is not None:

@@ -46,6 +46,8 @@ import math
 
 import numpy as np
 
+import h7_description as hd
+
 from .errors import InvalidParameter, TrajectoryManagerError
 from .kinematic_tree import KinematicTree
 
@@ -128,14 +130,8 @@ class SoleEstimate:
     landings: int
 
 
-def quat_to_matrix(q):
-    """Rotation matrix (3, 3) of a quaternion (x, y, z, w) (normalised first)."""
-    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+#: Rotation (3, 3) of a quaternion (x, y, z, w); the one conversion of h7_description.
+quat_to_matrix = hd.quaternion_matrix
 
 
 def matrix_to_quat(rot):

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+import h7_description as hd
+
 from .errors import InvalidQuery
 
 
@@ -106,12 +108,7 @@ def zmp_in_base(trajectory, times):
     grid = trajectory.times
     r = trajectory.root_pose
     pose = np.stack([np.interp(times, grid, r[:, i]) for i in range(7)], axis=1)
-    x, y, z, w = (pose[:, 3 + i] / np.linalg.norm(pose[:, 3:], axis=1) for i in range(4))
-    rot = np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], -1),
-        np.stack([2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], -1),
-        np.stack([2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)], -1)],
-        axis=1)
+    rot = hd.quaternion_matrix(pose[:, 3:])
     world = np.concatenate([interp_zmp(trajectory, times), np.zeros((times.shape[0], 1))],
                            axis=1)
     return np.einsum("kji,kj->ki", rot, world - pose[:, :3])
