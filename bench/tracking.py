@@ -13,7 +13,8 @@ measured ZMP with the desired one:
   double and single support;
 - ``sole_zmp_rms_mm``: in single support, relative to the stance sole (x forward, y left in
   its frame; measured relative to the measured sole, desired relative to the planned one), the
-  figure a drift does not enter;
+  figure a drift does not enter, and ``sole_zmp_mean_mm`` its mean per stance sole (the part
+  a bias explains);
 and reports the balancer's DCM error (RMS per axis, its base-yaw frame), whether the robot
 fell (and when) and its largest tilt. ``--commands`` walks a command sequence instead
 (walking_demo's syntax, e.g. the demo's first four segments). ``--only`` switches on just the
@@ -98,6 +99,13 @@ def model_error_of(name, only):
     return ModelError(seed=SEED, **values)
 
 
+def _mean(e):
+    """Per-axis mean [mm] of errors (M, 2) [m]: the part of the error a bias explains."""
+    if e.size == 0:
+        return None
+    return [round(1e3 * float(v), 1) for v in e.mean(0)]
+
+
 def _rms(e, axis=None):
     if e.size == 0:
         return None
@@ -121,7 +129,7 @@ def run_one(job):
     sim = PyBulletBackend(sim_config(feedback, model_error_of(me_name, only), gains))
     sim.reset()
     start = 1.0 + SETTLE
-    err_world, err_sole, support, dcm = [], [], [], []
+    err_world, err_sole, support, dcm, stance = [], [], [], [], []
     fell, tilt = None, 0.0
     for k in range(ref.n_ticks):
         sim.set_joint_references(ref.q[k], ref.dq[k])
@@ -143,6 +151,7 @@ def run_one(job):
                     yaw = math.atan2(2 * (w * zq + x * y), 1 - 2 * (y * y + zq * zq))
                     d = _yaw_frame(np.array(yaw)) @ (o.zmp[:2] - o.sole_positions[j, :2])
                     err_sole.append(d - rel[k])
+                    stance.append(j)
         if k % FALL_CHECK_EVERY == 0:
             o = sim.observe()
             tilt = max(tilt, math.degrees(o.fall.tilt))
@@ -156,7 +165,10 @@ def run_one(job):
             "zmp_rms_mm": {"all": _rms(ew), "double": _rms(ew[sup == 0]),
                            "single": _rms(ew[sup > 0])},
             "sole_zmp_rms_mm": _rms(np.array(err_sole).reshape(-1, 2), axis=0),
-            "dcm_error_rms_mm": _rms(np.array(dcm).reshape(-1, 2), axis=0)}
+            "sole_zmp_mean_mm": {side: _mean(np.array(err_sole).reshape(-1, 2)[
+                np.array(stance, int) == j]) for j, side in enumerate(("left", "right"))},
+            "dcm_error_rms_mm": _rms(np.array(dcm).reshape(-1, 2), axis=0),
+            "dcm_error_mean_mm": _mean(np.array(dcm).reshape(-1, 2))}
 
 
 def _gain(text):
