@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 PIP_VERSION := 26.3
-PACKAGES := walking_common h7_description online_balancer footprint_planner pattern_generator trajectory_manager h7_sim_bridge h7_viewer
+PACKAGES := walking_common h7_description online_balancer footprint_planner pattern_generator trajectory_manager h7_sim_bridge h7_viewer h7_bringup
 STAMP := $(VENV)/.installed
 # Nodes talk over DDS on this machine only; every job picks its own ROS_DOMAIN_ID.
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
@@ -24,7 +24,7 @@ test: $(STAMP)
 	$(PY) -m pytest
 
 demo: $(STAMP)
-	$(PY) -m h7_sim_bridge.walking_demo --out out/demo
+	$(PY) -m h7_bringup.walking_demo --out out/demo
 
 bench: $(STAMP)
 	$(PY) bench/run_all.py --out out/bench

@@ -4,7 +4,7 @@
         [--localhost] [--out DIR]
 
 Runs the scenario (walking_demo's SHORT_SCENARIO or FULL_SCENARIO) with every node on its
-host (h7_sim_bridge.hosts; the robot behind lossy_link), or with ``--localhost`` all on this
+host (h7_bringup.hosts; the robot behind lossy_link), or with ``--localhost`` all on this
 host's loopback as ``make demo`` does, and prints one JSON line: the delivery delay of
 /walking/joint_trajectory (the generator's publish to the manager's receipt, wall, p50 p99
 max), the request hop and request-to-answer times, the updates accepted and dropped (by
@@ -21,8 +21,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import soak  # noqa: E402
-from h7_sim_bridge.hosts import Hosts  # noqa: E402
-from h7_sim_bridge.walking_demo import FULL_SCENARIO, SHORT_SCENARIO  # noqa: E402
+from h7_bringup.hosts import Hosts  # noqa: E402
+from h7_bringup.walking_demo import FULL_SCENARIO, SHORT_SCENARIO  # noqa: E402
 
 SCENARIOS = {"short": SHORT_SCENARIO, "full": FULL_SCENARIO}
 

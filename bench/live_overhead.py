@@ -90,7 +90,7 @@ def _sample_cpu(proc, cpu):
 
 
 def run_once(live, out_dir, record=True):
-    cmd = [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--out", out_dir]
+    cmd = [sys.executable, "-m", "h7_bringup.walking_demo", "--short", "--out", out_dir]
     if not record:
         cmd.append("--no-record")
     port = _free_port() if live else None

@@ -45,7 +45,7 @@ from pattern_generator.validation import ValidationMargins, validate
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from soak import random_scenario  # noqa: E402
 
-from h7_sim_bridge.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET  # noqa: E402
+from h7_bringup.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET  # noqa: E402
 
 #: The manager's standing request period [s] (a new request while the robot stands).
 STANDING_PERIOD = 0.25

@@ -41,9 +41,9 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticStatus
 from std_msgs.msg import String
 
-from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
-from h7_sim_bridge.progress import ProgressLine
-from h7_sim_bridge.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_param,
+from h7_bringup.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from h7_bringup.progress import ProgressLine
+from h7_bringup.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_param,
                                         sim_params, summarize)
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
@@ -158,7 +158,7 @@ class System:
     """The walking system of one run: nodes, monitor, expected deaths; a context manager
     that stops every process it started, also on failure.
 
-    ``hosts``: an entered h7_sim_bridge.hosts.Hosts: every node runs on its host
+    ``hosts``: an entered h7_bringup.hosts.Hosts: every node runs on its host
     (hosts.PLACEMENT), the teleop script as a node of its own on the operator's
     (scripted_teleop_node), and the monitor, which then only watches, on the robot's host."""
 
@@ -180,12 +180,12 @@ class System:
             self.specs["recorder"] = recorder_spec(self.bag)
         self.hosts = hosts
         if hosts is not None:
-            from h7_sim_bridge.hosts import PLACEMENT
-            from h7_sim_bridge.scripted_teleop_node import save_scenario
+            from h7_bringup.hosts import PLACEMENT
+            from h7_bringup.scripted_teleop_node import save_scenario
 
             script = os.path.join(out_dir, "teleop_scenario.json")
             save_scenario(self.scenario, script)
-            self.specs["teleop"] = NodeSpec("teleop", "h7_sim_bridge.scripted_teleop_node",
+            self.specs["teleop"] = NodeSpec("teleop", "h7_bringup.scripted_teleop_node",
                                             "h7_sim_bridge", args=(script,))
             for name, spec in self.specs.items():
                 host = PLACEMENT[name]

@@ -42,7 +42,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from refusals import Chain  # noqa: E402
 from walk_reference import sample_references  # noqa: E402
 
-from h7_sim_bridge.walking_demo import Segment  # noqa: E402
+from h7_bringup.walking_demo import Segment  # noqa: E402
 
 LEAD = 0.02          # [s] from the detection to the connection of the adjusted trajectory
 CHECK_TICKS = 5      # [ticks] DCM check period

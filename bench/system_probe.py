@@ -20,7 +20,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
 
-from h7_sim_bridge.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from h7_bringup.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 
 
 class Probe(Node):

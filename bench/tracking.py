@@ -39,7 +39,7 @@ from h7_sim_bridge.config import SimConfig  # noqa: E402
 from h7_sim_bridge.model_error import PRESETS, ModelError  # noqa: E402
 from h7_sim_bridge.pybullet_backend import PyBulletBackend  # noqa: E402
 from h7_sim_bridge.sole_feedback import SoleFeedbackGains  # noqa: E402
-from h7_sim_bridge.walking_demo import scenario_from_commands  # noqa: E402
+from h7_bringup.walking_demo import scenario_from_commands  # noqa: E402
 from online_balancer import BalancerGains  # noqa: E402
 
 SAMPLE_EVERY = 5         # [ticks] measured ZMP sample period

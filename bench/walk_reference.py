@@ -24,7 +24,7 @@ import h7_description as hd
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from refusals import Chain  # noqa: E402
 
-from h7_sim_bridge.walking_demo import Segment  # noqa: E402
+from h7_bringup.walking_demo import Segment  # noqa: E402
 
 
 @dataclass(frozen=True)

@@ -18,15 +18,11 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>trajectory_msgs</exec_depend>
   <exec_depend>online_balancer</exec_depend>
-  <exec_depend>footprint_planner</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
 
   <exec_depend>python3-pil</exec_depend>
-  <exec_depend>pattern_generator</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>trajectory_manager</exec_depend>
   <test_depend>python3-pytest</test_depend>
 
   <export>

@@ -1,4 +1,4 @@
-"""The six packages build with colcon and their executables land where `ros2 run` looks."""
+"""Every package builds with colcon and their executables land where `ros2 run` looks."""
 
 import os
 import shutil
@@ -8,8 +8,7 @@ import sys
 import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-PACKAGES = ["h7_description", "footprint_planner", "pattern_generator", "trajectory_manager",
-            "h7_sim_bridge", "h7_viewer"]
+from test_cores_without_ros import PACKAGES  # noqa: E402
 
 
 def test_colcon_build_installs_entry_points(tmp_path):
@@ -34,13 +33,16 @@ def test_colcon_build_installs_entry_points(tmp_path):
                      ("footprint_planner", "footprint_planner_node"),
                      ("trajectory_manager", "trajectory_manager_node"),
                      ("h7_sim_bridge", "h7_sim_bridge_node"),
-                     ("h7_viewer", "foxglove_server"), ("h7_viewer", "meshcat_view")):
+                     ("h7_viewer", "foxglove_server"), ("h7_viewer", "meshcat_view"),
+                     ("h7_bringup", "walking_demo")):
         path = install / pkg / "lib" / pkg / exe
         assert path.is_file(), f"{path} missing"
         marker = install / pkg / "share" / "ament_index" / "resource_index" / "packages" / pkg
         assert marker.is_file()
         assert (install / pkg / "share" / pkg / "package.xml").is_file()
     assert (install / "h7_description" / "share" / "h7_description" / "urdf" / "h7.urdf").is_file()
+    assert (install / "h7_bringup" / "share" / "h7_bringup" / "config"
+            / "fastdds_robot.xml").is_file()
     # Run an installed executable the way `ros2 run h7_description describe` would, with the
     # installed package found through the ament index (not the source tree).
     env["AMENT_PREFIX_PATH"] = os.pathsep.join(str(install / p) for p in PACKAGES)

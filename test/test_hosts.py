@@ -1,4 +1,4 @@
-"""The walking system on three hosts (network namespaces, h7_sim_bridge.hosts) over DDS on
+"""The walking system on three hosts (network namespaces, h7_bringup.hosts) over DDS on
 their subnet, the robot behind a link with 2 % frame loss and 10-20 ms latency: the short
 walking scenario, and each of the operator and the brain cut off mid-walk and connected again.
 Every node is a real process on its host; the test's monitor watches from the robot's host.
@@ -13,9 +13,9 @@ import subprocess
 import sys
 import time
 
-from h7_sim_bridge import hosts as hosts_mod
-from h7_sim_bridge.hosts import Hosts
-from h7_sim_bridge.walking_demo import SHORT_SCENARIO, Segment
+from h7_bringup import hosts as hosts_mod
+from h7_bringup.hosts import Hosts
+from h7_bringup.walking_demo import SHORT_SCENARIO, Segment
 from walk_checks import assert_no_fall
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
@@ -377,7 +377,7 @@ while time.monotonic() < end:
 
 
 def _intruder(hosts, duration, domain):
-    from h7_sim_bridge.launch import ros_environment
+    from h7_bringup.launch import ros_environment
 
     env = dict(ros_environment(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="SUBNET")
     return subprocess.Popen([*hosts.prefix("intruder"), sys.executable, "-c", INTRUDER,
@@ -385,7 +385,7 @@ def _intruder(hosts, duration, domain):
 
 
 def _stranger(tmp_path):
-    from h7_sim_bridge.launch import private_domain_id, ros_environment
+    from h7_bringup.launch import private_domain_id, ros_environment
 
     # The control: with the subnet's profile alone (no whitelist), the stranger on the
     # robot's second link reaches a /joint_commands subscriber on the robot's host.
@@ -436,9 +436,9 @@ def _stranger(tmp_path):
 def test_the_robot_profile_whitelists_the_robots_address():
     import xml.etree.ElementTree as ET
 
-    from h7_sim_bridge.launch import _config
+    from h7_bringup.launch import _config
 
     ns = {"f": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
-    root = ET.parse(_config("h7_sim_bridge", "fastdds_robot.xml")).getroot()
+    root = ET.parse(_config("h7_bringup", "fastdds_robot.xml")).getroot()
     addresses = [a.text for a in root.iterfind(".//f:interfaceWhiteList/f:address", ns)]
     assert addresses == [hosts_mod.ADDRESSES["robot"]]

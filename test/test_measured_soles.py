@@ -20,7 +20,7 @@ from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 
 import h7_description as hd
-from h7_sim_bridge.walking_demo import Segment, sim_params
+from h7_bringup.walking_demo import Segment, sim_params
 from trajectory_manager.leg_odometry import SoleKinematics, quat_to_matrix, yaw_of
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from h7_sim_bridge.walking_demo import SHORT_SCENARIO, run
+from h7_bringup.walking_demo import SHORT_SCENARIO, run
 from walk_checks import assert_no_fall, assert_only_startup_misses
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import h7_description as h7
-from h7_sim_bridge.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET, PAYLOAD_SCENARIO, run
+from h7_bringup.walking_demo import PAYLOAD_LINK, PAYLOAD_OFFSET, PAYLOAD_SCENARIO, run
 from walk_checks import assert_no_fall, assert_only_startup_misses
 
 #: The generator's accuracy criteria for trajectories away from a payload switch [mm].

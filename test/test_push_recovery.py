@@ -9,7 +9,7 @@ import sys
 from geometry_msgs.msg import WrenchStamped
 from std_msgs.msg import Header
 
-from h7_sim_bridge.walking_demo import Segment, sim_params
+from h7_bringup.walking_demo import Segment, sim_params
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
 sys.path.insert(0, BENCH)

@@ -6,7 +6,7 @@ step's t2, stays continuous in what the robot executes. Harness: bench/soak.py (
 import os
 import sys
 
-from h7_sim_bridge.walking_demo import Segment, sim_params
+from h7_bringup.walking_demo import Segment, sim_params
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
 sys.path.insert(0, BENCH)

@@ -16,7 +16,7 @@ from rcl_interfaces.srv import SetParameters
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from h7_description import JOINT_NAMES
-from h7_sim_bridge.walking_demo import Segment
+from h7_bringup.walking_demo import Segment
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
 sys.path.insert(0, BENCH)

@@ -30,7 +30,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory
 
-from h7_sim_bridge.launch import _config, ros_environment
+from h7_bringup.launch import _config, ros_environment
 
 DOMAIN = 1 + (os.getpid() + 37) % 100
 T0 = 100.0          # sim time the test starts at [s]

@@ -14,7 +14,7 @@ sys.path.insert(0, BENCH)
 
 import soak  # noqa: E402
 
-from h7_sim_bridge.walking_demo import Segment  # noqa: E402
+from h7_bringup.walking_demo import Segment  # noqa: E402
 
 
 def _processes_with_domain(domain):

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 from trajectory_msgs.msg import JointTrajectory
 
-from h7_sim_bridge.walking_demo import Segment
+from h7_bringup.walking_demo import Segment
 from walk_checks import assert_no_fall
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")

@@ -78,7 +78,7 @@ def walk(tmp_path_factory):
     port = _free_port()
     log = open(out / "demo.log", "w")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "h7_sim_bridge.walking_demo", "--short", "--out", str(out),
+        [sys.executable, "-m", "h7_bringup.walking_demo", "--short", "--out", str(out),
          "--live", str(port), "--view"], stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
     got = {"live": [], "port": port, "out": out}
     try:

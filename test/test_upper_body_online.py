@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from h7_sim_bridge.walking_demo import UPPER_BODY_SHORT_SCENARIO, run
+from h7_bringup.walking_demo import UPPER_BODY_SHORT_SCENARIO, run
 from walk_checks import assert_no_fall, assert_only_startup_misses
 
 #: Measured torso roll/pitch/yaw offset within this of the command once the plan holds it

@@ -10,7 +10,7 @@ import sys
 import numpy as np
 import pytest
 
-from h7_sim_bridge.walking_demo import Segment
+from h7_bringup.walking_demo import Segment
 from pattern_generator.connection import connection_state
 from pattern_generator.generator import standing_state
 

@@ -1,5 +1,5 @@
 """``python -m h7_sim_bridge.demo``: the standing demo, same options (``make demo`` runs the
-walking demo, walking_demo.py)."""
+walking demo, h7_bringup.walking_demo)."""
 
 import sys
 

@@ -125,8 +125,8 @@ class Hosts:
         self.tag = f"{NAME_PREFIX}{os.getpid():x}"
         self.bridge = f"{self.tag}-sw"
         self.stats_file = os.path.join(work_dir, "link_stats.json")
-        self.profile = _config("h7_sim_bridge", "fastdds_hosts.xml")
-        self.robot_profile = _config("h7_sim_bridge", "fastdds_robot.xml") \
+        self.profile = _config("h7_bringup", "fastdds_hosts.xml")
+        self.robot_profile = _config("h7_bringup", "fastdds_robot.xml") \
             if robot_whitelist else self.profile
         self.outside = outside
         self.outside_bridge = f"{self.tag}-ow"
@@ -239,7 +239,7 @@ class Hosts:
     def _start_relay(self, a, b):
         log = open(os.path.join(self.work_dir, "lossy_link.log"), "ab")
         self.relay = subprocess.Popen(
-            [sys.executable, "-m", "h7_sim_bridge.lossy_link", a, b, "--loss", str(self.loss),
+            [sys.executable, "-m", "h7_bringup.lossy_link", a, b, "--loss", str(self.loss),
              "--delay", str(self.delay[0]), str(self.delay[1]), "--seed", str(self.seed),
              "--stats", self.stats_file], stdout=log, stderr=subprocess.STDOUT,
             start_new_session=True)

@@ -1,6 +1,6 @@
 """The walking demo (``make demo``): the simulated H7 under scripted teleop, headless.
 
-    python -m h7_sim_bridge.walking_demo --out out/demo [--gui] [--no-record] [--short]
+    python -m h7_bringup.walking_demo --out out/demo [--gui] [--no-record] [--short]
         [--variant walk|upper_body|payload|bottle] [--video] [--live [PORT]] [--view]
 
 Starts the sim bridge (lockstep), trajectory manager, pattern generator, footprint planner and
@@ -44,10 +44,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
 from h7_description import JOINT_NAMES
+from h7_sim_bridge.fall import FallThresholds
+from h7_sim_bridge.model_error import servo_latency
 
 from . import upper_body_report as ubr
-from .model_error import servo_latency
-from .fall import FallThresholds
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
 

@@ -1,6 +1,6 @@
 """The walking demo's teleop script as a node of its own (the operator's host in hosts.py).
 
-    python -m h7_sim_bridge.scripted_teleop_node SCENARIO.json [--ros-args ...]
+    python -m h7_bringup.scripted_teleop_node SCENARIO.json [--ros-args ...]
 
 Plays the Segments of ``SCENARIO.json`` (a list of walking_demo.Segment fields) on /cmd_vel,
 /walking/step_cycle, /walking/torso_posture, /walking/arm_posture and /walking/payload, on

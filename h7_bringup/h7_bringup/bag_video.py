@@ -1,6 +1,6 @@
 """A GIF of a recorded walk: the bag's /joint_states and /odom replayed kinematically.
 
-    python -m h7_sim_bridge.bag_video out/demo/walk.mcap --out out/demo/walk.gif [--fps 10]
+    python -m h7_bringup.bag_video out/demo/walk.mcap --out out/demo/walk.gif [--fps 10]
 
 No physics runs: every frame puts the H7 of a PyBullet scene (DIRECT, TinyRenderer, no
 display needed) into the measured joint angles and the measured root pose at that simulated
@@ -23,10 +23,9 @@ import numpy as np
 import pybullet as p
 
 import h7_description as hd
-
-from .errors import InvalidReference
-from .pybullet_backend import PAYLOAD_RADIUS, PyBulletBackend
-from .render import Camera, render_image, write_gif
+from h7_sim_bridge.errors import InvalidReference
+from h7_sim_bridge.pybullet_backend import PAYLOAD_RADIUS, PyBulletBackend
+from h7_sim_bridge.render import Camera, render_image, write_gif
 
 _log = logging.getLogger(__name__)
 

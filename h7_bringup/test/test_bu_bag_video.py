@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import h7_description as hd
-from h7_sim_bridge.bag_video import render_bag, smoothed_heading
+from h7_bringup.bag_video import render_bag, smoothed_heading
 from trajectory_manager.recorder import BagWriter
 
 

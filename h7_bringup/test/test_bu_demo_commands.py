@@ -2,7 +2,7 @@
 
 import pytest
 
-from h7_sim_bridge.walking_demo import (COMMANDS_STAND, COMMANDS_STOP, main,
+from h7_bringup.walking_demo import (COMMANDS_STAND, COMMANDS_STOP, main,
                                         scenario_from_commands)
 
 

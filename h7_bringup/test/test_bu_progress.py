@@ -2,7 +2,7 @@
 
 import io
 
-from h7_sim_bridge.progress import ProgressLine
+from h7_bringup.progress import ProgressLine
 
 
 class Clock:

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Fast DDS profile of every node of a multi-host run (h7_sim_bridge.hosts; README
+<!-- Fast DDS profile of every node of a multi-host run (h7_bringup.hosts; README
      "Deployment"): UDPv4 only. Fast DDS's default shared-memory transport would carry the
      data between processes of one machine past the network (network namespaces share
      /dev/shm), so the hosts' link, its loss and latency would not be what the nodes see.

@@ -1,6 +1,6 @@
 """An imperfect Ethernet cable between two network interfaces: packet loss and added latency.
 
-    python -m h7_sim_bridge.lossy_link IF_A IF_B [--loss 0.02] [--delay 0.010 0.020]
+    python -m h7_bringup.lossy_link IF_A IF_B [--loss 0.02] [--delay 0.010 0.020]
         [--seed S] [--stats FILE]
 
 Every Ethernet frame that arrives on ``IF_A`` is sent out of ``IF_B`` and the other way round,

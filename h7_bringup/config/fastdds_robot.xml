@@ -5,7 +5,7 @@
      a wireless uplink) then neither announces itself there nor listens there: a participant
      on that network does not discover the robot's nodes and cannot publish /joint_commands
      or /cmd_vel to them. Set the address to the robot's own on the hosts' subnet
-     (h7_sim_bridge.hosts.ADDRESSES["robot"] here). What this does not stop: README
+     (h7_bringup.hosts.ADDRESSES["robot"] here). What this does not stop: README
      "Deployment", "Who may command the robot". -->
 <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <transport_descriptors>

@@ -4,8 +4,8 @@ executed ones hold the preset, not while the servos catch up after a blend."""
 import numpy as np
 import pytest
 
-from h7_sim_bridge import upper_body_report as ubr
-from h7_sim_bridge.walking_demo import Segment
+from h7_bringup import upper_body_report as ubr
+from h7_bringup.walking_demo import Segment
 
 SCENARIO = (Segment(4.0, 0.1, arms="arms_forward"),)
 WINDOWS = [(0, 0.0, 4.0)]
