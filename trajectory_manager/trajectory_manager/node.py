@@ -40,6 +40,7 @@ from .info import parse_info
 from .leg_odometry import (SIDES, SOLE_FRAMES, InvalidMeasurement, LegOdometry,
                            OdometryParams, SoleKinematics, matrix_to_quat)
 from .manager import TrajectoryManager
+from .pairing import AnswerPairing
 from .params import flat_defaults, from_flat
 from .store import make_trajectory
 from .streaming import ChunkStreamer, TickStats
@@ -51,8 +52,6 @@ LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
                "ERROR": DiagnosticStatus.ERROR, "STALE": DiagnosticStatus.STALE}
 #: A jump of simulated time backwards by more than this means the simulation restarted [s].
 TIME_RESET_THRESHOLD = 1.0
-#: Pairing key resolution: start times equal to the microsecond belong together [s].
-KEY_RESOLUTION = 1e-6
 #: /imu and sole wrench samples kept to pair with /joint_states of the same stamp (odometry).
 IMU_HISTORY = 50
 
@@ -66,10 +65,6 @@ def to_stamp(t):
     """Float seconds -> builtin_interfaces Time (rounded to the nanosecond)."""
     sec, nsec = divmod(int(round(t * 1e9)), 1_000_000_000)
     return Time(sec=sec, nanosec=nsec)
-
-
-def _key(t):
-    return int(round(t / KEY_RESOLUTION))
 
 
 def _darray(row):
@@ -146,7 +141,8 @@ def measured_soles_message(est, stamp):
 
 
 class TrajectoryManagerNode(Node):
-    """The trajectory manager node; all state lives in the core TrajectoryManager."""
+    """The trajectory manager node: it converts messages and parameters; the state lives in
+    the cores (TrajectoryManager, AnswerPairing, ChunkStreamer, LegOdometry)."""
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
@@ -157,18 +153,13 @@ class TrajectoryManagerNode(Node):
         self.streamer = ChunkStreamer(self.manager_params.stream)
         self._request_wall = {}  # round(t2 us) -> wall time the request went out
         self._asked_wall = {}    # the same, kept until the answer is in (delivery delay)
-        self._arrival_wall = {}  # key -> wall time the latest half of an answer arrived
         self.stats = TickStats()
         self._sim_now = None
         self._last_executed = -math.inf
         self._last_zmp = -math.inf
         self._last_phase_pub = -math.inf
         self._last_stats = time.monotonic()
-        self._pending_traj = {}   # key -> (start, trajectory arrays or error, arrival)
-        self._pending_info = {}   # key -> (TrajectoryInfo, arrival)
-        self._pending_zmp = {}    # key -> (start, times, xy)
-        self._pending_root = {}   # key -> (start, times, poses)
-        self._dropped = {}        # key -> sim time: answers reported already, ignore the rest
+        self.pairing = AnswerPairing(self.pub_params.pairing_grace, TIME_RESET_THRESHOLD)
         self._dropped_inputs = 0
         self._stall_time, self._stall_wall = None, time.monotonic()
         self.resends = 0          # buffered references sent again because sim time stood still
@@ -263,6 +254,7 @@ class TrajectoryManagerNode(Node):
             self.odometry = LegOdometry(self.odometry.kin, odometry_params)
         self.manager_params, self.pub_params = manager_params, pub_params
         self.streamer.params = manager_params.stream
+        self.pairing.grace = pub_params.pairing_grace
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------ helpers
@@ -293,13 +285,8 @@ class TrajectoryManagerNode(Node):
                                       " restarting the manager")
             self.manager = TrajectoryManager(self.manager_params)
             self.streamer = ChunkStreamer(self.manager_params.stream)
-            self._pending_traj.clear()
-            self._pending_info.clear()
-            self._pending_zmp.clear()
-            self._pending_root.clear()
-            self._dropped.clear()
+            self.pairing.clear()
             self._asked_wall.clear()
-            self._arrival_wall.clear()
             self._last_executed = self._last_zmp = -math.inf
             self.odometry.reset()
             self._imu_recent.clear()
@@ -417,28 +404,23 @@ class TrajectoryManagerNode(Node):
             start = _float_or_nan(values.get("start_time"))
             if math.isfinite(start) and self.manager.is_requested(start):
                 self.manager.offer_malformed(exc, start, now, values.get("trajectory_id", ""))
-                self._dropped[_key(start)] = now
+                self.pairing.drop(start, now)
             return
-        key = _key(info.start_time)
-        if key in self._dropped:
+        if self.pairing.is_dropped(info.start_time):
             return
         if not info.ok:  # WARN: nothing to do; ERROR: refused. No trajectory follows.
             self.manager.offer_answer(info, now)
-            self._pending_traj.pop(key, None)
-            self._dropped[key] = now
+            self.pairing.drop(info.start_time, now)
             return
         if not self.manager.is_requested(info.start_time):
             self._reject_unrequested(info.start_time, now, info.trajectory_id)
             return
-        self._pending_info[key] = (info, now)
-        self._arrival_wall[key] = time.monotonic()
-        self._pair(key)
+        self._offer(self.pairing.info(info, now, time.monotonic()))
 
     def _on_trajectory(self, msg):
         now = self._now()
         start = to_sec(msg.header.stamp)
-        key = _key(start)
-        if key in self._dropped:
+        if self.pairing.is_dropped(start):
             self._warn(f"discarding trajectory for {start:.6f} s: its answer was dropped")
             return
         try:
@@ -449,9 +431,7 @@ class TrajectoryManagerNode(Node):
         if not self.manager.is_requested(start):
             self._reject_unrequested(start, now)
             return
-        self._pending_traj[key] = (start, data, now)
-        self._arrival_wall[key] = time.monotonic()
-        self._pair(key)
+        self._offer(self.pairing.trajectory(start, data, now, time.monotonic()))
 
     def _reject_unrequested(self, start, now, trajectory_id=""):
         """Report an answer for a start time never requested (once per answer)."""
@@ -459,7 +439,7 @@ class TrajectoryManagerNode(Node):
         self.manager.reject(Reason.NOT_REQUESTED, start, now, trajectory_id,
                             "no generation request for this start time")
         if math.isfinite(start):
-            self._dropped[_key(start)] = now
+            self.pairing.drop(start, now)
 
     def _on_zmp(self, msg):
         try:
@@ -470,7 +450,7 @@ class TrajectoryManagerNode(Node):
             if times.size == 0 or not (np.isfinite(times).all() and np.isfinite(xy).all()):
                 raise MalformedTrajectory("zmp", times.size, "empty or non-finite")
             if not self.manager.attach_zmp(start, times, xy):
-                self._pending_zmp[_key(start)] = (start, times, xy)
+                self.pairing.hold("zmp", start, (start, times, xy))
         except (TrajectoryManagerError, ValueError, TypeError) as exc:
             self._warn(f"dropping desired ZMP: {exc}")
 
@@ -485,16 +465,16 @@ class TrajectoryManagerNode(Node):
             if times.size == 0 or not (np.isfinite(times).all() and np.isfinite(poses).all()):
                 raise MalformedTrajectory("root", times.size, "empty or non-finite")
             if not self.manager.attach_root(start, times, poses):
-                self._pending_root[_key(start)] = (start, times, poses)
+                self.pairing.hold("root", start, (start, times, poses))
         except (TrajectoryManagerError, ValueError, TypeError) as exc:
             self._warn(f"dropping root trajectory: {exc}")
 
-    def _pair(self, key):
-        if key not in self._pending_traj or key not in self._pending_info:
+    def _offer(self, paired):
+        """Offer the manager an answer whose halves are both in (pairing.PairedAnswer; None:
+        still waiting)."""
+        if paired is None:
             return
-        start, data, t_arrival = self._pending_traj.pop(key)
-        info, i_arrival = self._pending_info.pop(key)
-        arrival = max(t_arrival, i_arrival)
+        start, data, info, arrival = paired.start, paired.data, paired.info, paired.arrival
         p = self.manager_params.acceptance
         try:
             if isinstance(data, MalformedTrajectory):
@@ -511,24 +491,24 @@ class TrajectoryManagerNode(Node):
         decision = self.manager.offer(traj, arrival)
         if decision.accepted:
             self.streamer.rewind(traj.start_time, self._now())
-            zmp = self._pending_zmp.pop(key, None)
+            zmp = self.pairing.take("zmp", start)
             if zmp is not None:
                 self.manager.attach_zmp(*zmp)
-            root = self._pending_root.pop(key, None)
+            root = self.pairing.take("root", start)
             if root is not None:
                 self.manager.attach_root(*root)
         else:
             self._warn(f"dropping trajectory {traj.trajectory_id} at {start:.6f} s: "
                        f"{decision.reason.value} {decision.detail}")
-        self._publish_delivery(key, info, decision)   # (a report: after the splice)
+        self._publish_delivery(start, info, decision)   # (a report: after the splice)
 
-    def _publish_delivery(self, key, info, decision):
+    def _publish_delivery(self, start, info, decision):
         """/diagnostics ``trajectory_manager: delivery``: wall time from the generation
         request to the later half of its answer, the generator's own compute time (its
         ``compute_wall_s``) and their difference, the delivery delay (DDS, the footprint
         round trip, queues) [s]."""
         asked = self._asked_wall.pop(round(info.start_time * 1e6), None)
-        arrived = self._arrival_wall.pop(key, None)
+        arrived = self.pairing.arrival_wall(start)
         if asked is None or arrived is None:
             return
         total = arrived - asked
@@ -563,29 +543,10 @@ class TrajectoryManagerNode(Node):
         return min(waiting) if waiting else None
 
     def _purge_unpaired(self, now):
-        """Half answers whose other half did not come within pairing_grace after their start
-        (or their own arrival, if later) are late; forget dropped keys after the grace too."""
-        grace = self.pub_params.pairing_grace
-        for key, (start, _, arrival) in list(self._pending_traj.items()):
-            if now > max(start, arrival) + grace:
-                del self._pending_traj[key]
-                self.manager.reject(Reason.LATE, start, arrival,
-                                    detail="no trajectory_info arrived for this trajectory")
-        for key, (info, arrival) in list(self._pending_info.items()):
-            if now > max(info.start_time, arrival) + grace:
-                del self._pending_info[key]
-                self.manager.reject(Reason.LATE, info.start_time, arrival, info.trajectory_id,
-                                    "no trajectory arrived for this info")
-        for pending in (self._pending_zmp, self._pending_root):
-            for key, (start, _, _) in list(pending.items()):
-                if now > start + grace:
-                    del pending[key]
-        for key in [k for k in self._arrival_wall
-                    if k not in self._pending_traj and k not in self._pending_info]:
-            del self._arrival_wall[key]
-        for key, when in list(self._dropped.items()):
-            if now > when + grace or now < when - TIME_RESET_THRESHOLD:
-                del self._dropped[key]
+        """Half answers whose other half did not come within pairing_grace are late."""
+        for late in self.pairing.purge(now):
+            self.manager.reject(Reason.LATE, late.start, late.arrival, late.trajectory_id,
+                                late.detail)
 
     # ------------------------------------------------------------ the update
     def _update(self):
