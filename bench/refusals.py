@@ -37,7 +37,7 @@ from pattern_generator.degrade import Attempt, DegradeSettings, relaxed_plan, se
 from pattern_generator.footprints import Footprint
 from pattern_generator.generator import (PatternGenerator, generate_from_standing,
                                          standing_at_end, standing_state)
-from pattern_generator.node import NodeSettings, step_cycles, steps_from_plan
+from pattern_generator.online import NodeSettings, step_cycles, steps_from_plan
 from pattern_generator.upper_body import (UnknownPreset, payload_point_mass, preset_motion,
                                           preset_target)
 from pattern_generator.validation import ValidationMargins, validate

@@ -17,7 +17,7 @@ import yaml
 from footprint_planner.limits import StepLimits
 from footprint_planner.timing import GaitTiming, landing_times
 from pattern_generator.config import GeneratorConfig
-from pattern_generator.node import NodeSettings, step_cycles
+from pattern_generator.online import NodeSettings, step_cycles
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 

@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 
 import h7_description as hd
-from pattern_generator.node import STANDING_POSE_TOLERANCE, standing_pose_agrees
+from pattern_generator.online import STANDING_POSE_TOLERANCE, standing_pose_agrees
 from trajectory_manager.params import AcceptanceParams
 
 

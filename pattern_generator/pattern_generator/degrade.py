@@ -160,7 +160,7 @@ def scale_plan(plan, feet, scale, width=None):
 
 
 def stretch_plan(plan, cycles, t2, ds_share, factor, max_cycle):
-    """The plan with its walking steps' cycles (``cycles``, as node.step_cycles recovers them
+    """The plan with its walking steps' cycles (``cycles``, as online.step_cycles recovers them
     from the landing times, t2 and the double-support share [-]) multiplied by ``factor`` and
     capped at ``max_cycle`` [s] (never shortened); the last landing (the stopping step) keeps
     its recovered cycle. Landing k = landing k-1 + d T_(k-1) / 2 + (1 - d / 2) T_k, t2 for
