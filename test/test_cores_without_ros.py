@@ -1,7 +1,8 @@
 """Every core module of every package imports without rclpy: the modules are found by walking
 each package (a new module is covered without editing this test). The ROS side is, by naming
-rule, the node modules (``node``, ``*_node``), their shared ``node_util``, and
-h7_bringup's ``walking_demo`` (the system launcher and its monitor node)."""
+rule, the node modules (``node``, ``*_node``), their shared ``node_util``, walking_common's
+``messages`` (message field conversions) and h7_bringup's ``walking_demo`` (the system
+launcher and its monitor node)."""
 
 import os
 import pkgutil
@@ -13,7 +14,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGES = ("walking_common", "h7_description", "online_balancer", "footprint_planner",
             "pattern_generator", "trajectory_manager", "h7_sim_bridge", "h7_viewer", "h7_bringup")
-ROS_SIDE = {"node", "node_util", "walking_demo"}
+ROS_SIDE = {"node", "node_util", "messages", "walking_demo"}
 ROS_MODULES = ("rclpy", "rosidl_runtime_py", "rosidl_parser")
 
 

@@ -1,33 +1,9 @@
-"""Helpers shared by the package's rclpy nodes (message conversion, throttled logs)."""
+"""Helpers shared by the package's rclpy nodes: parameter groups and throttled logs (message
+field conversions are walking_common.messages)."""
 
-import math
 import time
 
-from builtin_interfaces.msg import Time
-
 from .throttle import LogThrottle, message_kind
-
-
-def yaw_from_quaternion(q):
-    """Yaw [rad] of a geometry_msgs/Quaternion (rotation about z of a level pose)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def quaternion_from_yaw(q, yaw):
-    """Fill geometry_msgs/Quaternion ``q`` with the rotation ``yaw`` [rad] about z."""
-    q.x, q.y = 0.0, 0.0
-    q.z, q.w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
-    return q
-
-
-def stamp_to_seconds(stamp):
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def seconds_to_stamp(seconds):
-    """builtin_interfaces/Time of ``seconds`` (rounded to the nanosecond)."""
-    ns = int(round(seconds * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
 
 
 class ThrottledLogger:

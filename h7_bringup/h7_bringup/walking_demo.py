@@ -44,6 +44,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
 from h7_description import JOINT_NAMES
+from walking_common.messages import yaw_from_quaternion
 from h7_sim_bridge.fall import FallThresholds
 from h7_sim_bridge.model_error import servo_latency
 
@@ -219,10 +220,6 @@ def command_at(scenario, t):
     return scenario[segment_index_at(scenario, t)]
 
 
-def _yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def _roll_pitch(q):
     """Roll and pitch [rad] of a quaternion (ZYX: R = Rz(yaw) Ry(pitch) Rx(roll), the
     generator's convention)."""
@@ -313,15 +310,15 @@ class Monitor(Node):
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         t = self._t(msg.header.stamp)
-        self.odom.append((t, p.x, p.y, p.z, _yaw(q), _tilt(q)))
-        self.rpy.append((t, *_roll_pitch(q), _yaw(q)))
+        self.odom.append((t, p.x, p.y, p.z, yaw_from_quaternion(q), _tilt(q)))
+        self.rpy.append((t, *_roll_pitch(q), yaw_from_quaternion(q)))
 
     def _on_measured(self, msg):
         for ps in msg.poses:
             if ps.header.frame_id == "base_link":
                 p = ps.pose.position
                 self.measured.append((self._t(msg.header.stamp), p.x, p.y,
-                                      _yaw(ps.pose.orientation)))
+                                      yaw_from_quaternion(ps.pose.orientation)))
 
     def _on_joint_states(self, msg):
         if len(msg.position) == len(JOINT_NAMES) and list(msg.name) == list(JOINT_NAMES):
@@ -397,19 +394,19 @@ class Monitor(Node):
         if msg.poses:
             end = msg.poses[-1].pose
             key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            self.root_paths[key] = (end.position.x, end.position.y, _yaw(end.orientation))
+            self.root_paths[key] = (end.position.x, end.position.y, yaw_from_quaternion(end.orientation))
             self.root_samples[key] = np.array([(self._t(p.header.stamp), p.pose.position.x,
                                                 p.pose.position.y) for p in msg.poses])
             self.root_rpy[key] = np.array([(self._t(p.header.stamp),
                                             *_roll_pitch(p.pose.orientation),
-                                            _yaw(p.pose.orientation)) for p in msg.poses])
+                                            yaw_from_quaternion(p.pose.orientation)) for p in msg.poses])
 
     def _on_planned(self, msg):
         key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
         self.landings[key] = [self._t(p.header.stamp) for p in msg.poses]
         self.landing_poses[key] = [(self._t(p.header.stamp), p.header.frame_id[:1],
                                     p.pose.position.x, p.pose.position.y,
-                                    _yaw(p.pose.orientation)) for p in msg.poses]
+                                    yaw_from_quaternion(p.pose.orientation)) for p in msg.poses]
 
     def _accepted_keys(self, table):
         """Keys of ``table`` that belong to accepted trajectories, in start order."""

@@ -13,7 +13,7 @@ from collections import OrderedDict
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
-from builtin_interfaces.msg import Duration, Time
+from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PoseStamped, Vector3
 from nav_msgs.msg import Path
@@ -24,6 +24,8 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from walking_common.messages import (quaternion_from_rpy, seconds_to_stamp, stamp_to_seconds,
+                                     yaw_from_quaternion)
 from walking_common.node_util import run_node
 
 import h7_description as h7
@@ -73,30 +75,6 @@ class PlanRequest:
 def _scalar_fields(cls):
     """Dataclass fields that are ROS parameters (bool, int, float, str defaults)."""
     return [f for f in fields(cls) if isinstance(getattr(cls(), f.name), (bool, int, float, str))]
-
-
-def _stamp(seconds):
-    ns = int(round(seconds * 1e9))
-    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
-
-
-def _seconds(stamp):
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def _quaternion(msg, yaw, roll=0.0, pitch=0.0):
-    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
-    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
-    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
-    msg.w = cr * cp * cy + sr * sp * sy
-    msg.x = sr * cp * cy - cr * sp * sy
-    msg.y = cr * sp * cy + sr * cp * sy
-    msg.z = cr * cp * sy - sr * sp * cy
-    return msg
 
 
 class PatternGeneratorNode(Node):
@@ -294,7 +272,7 @@ class PatternGeneratorNode(Node):
             side = SOLE_SIDES.get(ps.header.frame_id)
             if side is None:
                 continue  # the base_link pose
-            v = (ps.pose.position.x, ps.pose.position.y, _yaw(ps.pose.orientation))
+            v = (ps.pose.position.x, ps.pose.position.y, yaw_from_quaternion(ps.pose.orientation))
             if not all(math.isfinite(x) for x in v):
                 self._warn("/walking/measured_soles is not finite: ignored", key="measured")
                 return
@@ -303,7 +281,7 @@ class PatternGeneratorNode(Node):
             self._warn(f"/walking/measured_soles with soles {sorted(soles)}: ignored",
                        key="measured")
             return
-        self.measured_soles = (_seconds(msg.header.stamp), soles)
+        self.measured_soles = (stamp_to_seconds(msg.header.stamp), soles)
 
     def _anchored(self, conn, now):
         """(conn moved onto the measured sole of its next swing foot, values for the info)."""
@@ -354,7 +332,7 @@ class PatternGeneratorNode(Node):
         return standing_at_end(traj, t2)
 
     def _on_request(self, msg):
-        t2 = _seconds(msg.stamp)
+        t2 = stamp_to_seconds(msg.stamp)
         exec_id = msg.frame_id
         now = self._now()
         if not math.isfinite(t2) or t2 < now - 1.0:
@@ -411,7 +389,7 @@ class PatternGeneratorNode(Node):
             ds = self.settings.double_support_share
             cycle = traj.steps[0].single_support / (1.0 - ds)
             step_start = landing_time - (1.0 - ds / 2.0) * cycle
-            stamp = _stamp(plan_time)
+            stamp = seconds_to_stamp(plan_time)
         req = Path()
         req.header.stamp = stamp
         req.header.frame_id = "standing" if standing else "walking"
@@ -422,7 +400,7 @@ class PatternGeneratorNode(Node):
             ps.header.frame_id = SIDE_SOLES[side]
             ps.header.stamp = stamp
             ps.pose.position.x, ps.pose.position.y = f.x, f.y
-            _quaternion(ps.pose.orientation, f.yaw)
+            quaternion_from_rpy(ps.pose.orientation, f.yaw)
             req.poses.append(ps)
         p = conn.previous_next_landing
         if p is not None and not standing:
@@ -430,7 +408,7 @@ class PatternGeneratorNode(Node):
             ps.header.frame_id = SIDE_SOLES[p.side]
             ps.header.stamp = stamp
             ps.pose.position.x, ps.pose.position.y = p.x, p.y
-            _quaternion(ps.pose.orientation, p.yaw)
+            quaternion_from_rpy(ps.pose.orientation, p.yaw)
             req.poses.append(ps)
         asked = time.monotonic()
         self.pending[stamp.sec * 1_000_000_000 + stamp.nanosec] = PlanRequest(
@@ -464,7 +442,7 @@ class PatternGeneratorNode(Node):
                 if side is None:
                     raise PatternGeneratorError(f"footprint frame {ps.header.frame_id!r}")
                 plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
-                                       _yaw(ps.pose.orientation)), _seconds(ps.header.stamp)))
+                                       yaw_from_quaternion(ps.pose.orientation)), stamp_to_seconds(ps.header.stamp)))
             if pending.landing_time is not None:
                 plan = retimed(plan, pending.landing_time)
             self._check_plan(plan, plan_t)
@@ -641,7 +619,7 @@ class PatternGeneratorNode(Node):
         """Publish an accepted trajectory: info, points, desired ZMP, root path, footprints.
         ``wall_start``: monotonic time [s] its footprints came in (compute_wall_s then counts
         up to the info's publication, message building included)."""
-        stamp = _stamp(traj.start_time)
+        stamp = seconds_to_stamp(traj.start_time)
         jt = JointTrajectory()
         jt.header.stamp = stamp
         jt.header.frame_id = "odom"
@@ -670,9 +648,9 @@ class PatternGeneratorNode(Node):
         for st, ph in zip(traj.steps, singles):
             ps = PoseStamped()
             ps.header.frame_id = SIDE_SOLES[st.footprint.side]
-            ps.header.stamp = _stamp(traj.start_time + ph.end)
+            ps.header.stamp = seconds_to_stamp(traj.start_time + ph.end)
             ps.pose.position.x, ps.pose.position.y = st.footprint.x, st.footprint.y
-            _quaternion(ps.pose.orientation, st.footprint.yaw)
+            quaternion_from_rpy(ps.pose.orientation, st.footprint.yaw)
             fp.poses.append(ps)
         self.pub_fp.publish(fp)
 
@@ -686,12 +664,12 @@ class PatternGeneratorNode(Node):
         for k in range(0, traj.t.size, every):
             ps = PoseStamped()
             ps.header.frame_id = "odom"
-            ps.header.stamp = _stamp(traj.t[k])
+            ps.header.stamp = seconds_to_stamp(traj.t[k])
             ps.pose.position.x = float(xyz[k, 0])
             ps.pose.position.y = float(xyz[k, 1])
             ps.pose.position.z = float(xyz[k, 2]) if xyz.shape[1] > 2 else 0.0
             if rpy is not None:
-                _quaternion(ps.pose.orientation, rpy[k, 2], rpy[k, 0], rpy[k, 1])
+                quaternion_from_rpy(ps.pose.orientation, rpy[k, 2], rpy[k, 0], rpy[k, 1])
             else:
                 ps.pose.orientation.w = 1.0
             out.poses.append(ps)

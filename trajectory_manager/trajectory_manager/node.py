@@ -18,7 +18,7 @@ import sys
 import time
 
 import numpy as np
-from builtin_interfaces.msg import Duration, Time
+from builtin_interfaces.msg import Duration
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, PoseStamped, WrenchStamped
 from h7_description import JOINT_NAMES, referenced_base_attitude, urdf_path
@@ -31,6 +31,8 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Header, String
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from walking_common.messages import seconds_to_stamp as to_stamp
+from walking_common.messages import stamp_to_seconds as to_sec
 from walking_common.node_util import run_node
 
 from .acceptance import Reason
@@ -54,17 +56,6 @@ LEVEL_BYTES = {"OK": DiagnosticStatus.OK, "WARN": DiagnosticStatus.WARN,
 TIME_RESET_THRESHOLD = 1.0
 #: /imu and sole wrench samples kept to pair with /joint_states of the same stamp (odometry).
 IMU_HISTORY = 50
-
-
-def to_sec(stamp):
-    """builtin_interfaces Time or Duration -> float seconds."""
-    return stamp.sec + 1e-9 * stamp.nanosec
-
-
-def to_stamp(t):
-    """Float seconds -> builtin_interfaces Time (rounded to the nanosecond)."""
-    sec, nsec = divmod(int(round(t * 1e9)), 1_000_000_000)
-    return Time(sec=sec, nanosec=nsec)
 
 
 def _darray(row):

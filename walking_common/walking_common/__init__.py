@@ -1,1 +1,2 @@
-"""Node plumbing shared by the walking packages (``node_util.run_node``, ``config_files``)."""
+"""Node plumbing shared by the walking packages (``node_util.run_node``, ``config_files``,
+``messages``: stamp and orientation conversions)."""
