@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 
 import h7_description as hd
 from h7_bringup.walking_demo import Segment, sim_params
-from trajectory_manager.leg_odometry import SoleKinematics, quat_to_matrix, yaw_of
+from trajectory_manager.leg_odometry import SoleKinematics, yaw_of
 
 BENCH = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "bench")
 sys.path.insert(0, BENCH)
@@ -90,7 +90,7 @@ class Recorder:
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         self.odom[self._ns(msg.header.stamp)] = (np.array([p.x, p.y, p.z]),
-                                                 quat_to_matrix((q.x, q.y, q.z, q.w)))
+                                                 hd.quaternion_matrix((q.x, q.y, q.z, q.w)))
 
     def _on_joints(self, msg):
         pose = self.odom.get(self._ns(msg.header.stamp))

@@ -18,8 +18,9 @@ plots into the output folder. Variants (scripts):
 
 ``--video`` also writes ``walk.gif``: the recorded walk replayed kinematically (bag_video).
 ``--live`` serves the run to the Foxglove app on ``ws://127.0.0.1:8765`` (h7_viewer's recorder
-with the Foxglove server in its process; with ``--no-record``, h7_viewer's server node), ``--view`` shows it in a browser (h7_viewer's meshcat view; its address is printed and
-written to ``view_url.txt``). On a terminal one progress line shows how far the run is.
+with the Foxglove server in its process; with ``--no-record``, h7_viewer's server node),
+``--view`` shows it in a browser (h7_viewer's meshcat view; its address is printed and written
+to ``view_url.txt``). On a terminal one progress line shows how far the run is.
 """
 
 import argparse
@@ -43,10 +44,10 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
 
-from h7_description import JOINT_NAMES
-from walking_common.messages import yaw_from_quaternion
+import h7_description as hd
 from h7_sim_bridge.fall import FallThresholds
 from h7_sim_bridge.model_error import servo_latency
+from walking_common.messages import yaw_from_quaternion
 
 from . import upper_body_report as ubr
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
@@ -228,12 +229,6 @@ def _roll_pitch(q):
     return roll, pitch
 
 
-def _tilt(q):
-    # Angle between the base z axis and the world z axis.
-    zz = 1.0 - 2.0 * (q.x * q.x + q.y * q.y)
-    return math.acos(max(-1.0, min(1.0, zz)))
-
-
 class Monitor(Node):
     """Plays the teleop script and records what the demo summary needs (sim time).
 
@@ -310,7 +305,8 @@ class Monitor(Node):
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
         t = self._t(msg.header.stamp)
-        self.odom.append((t, p.x, p.y, p.z, yaw_from_quaternion(q), _tilt(q)))
+        self.odom.append((t, p.x, p.y, p.z, yaw_from_quaternion(q),
+                          float(hd.tilt_of((q.x, q.y, q.z, q.w)))))
         self.rpy.append((t, *_roll_pitch(q), yaw_from_quaternion(q)))
 
     def _on_measured(self, msg):
@@ -321,7 +317,7 @@ class Monitor(Node):
                                       yaw_from_quaternion(ps.pose.orientation)))
 
     def _on_joint_states(self, msg):
-        if len(msg.position) == len(JOINT_NAMES) and list(msg.name) == list(JOINT_NAMES):
+        if len(msg.position) == len(hd.JOINT_NAMES) and list(msg.name) == list(hd.JOINT_NAMES):
             self.joint_states.append((self._t(msg.header.stamp), np.array(msg.position)))
 
     def _on_zmp_meas(self, msg):
@@ -394,12 +390,14 @@ class Monitor(Node):
         if msg.poses:
             end = msg.poses[-1].pose
             key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-            self.root_paths[key] = (end.position.x, end.position.y, yaw_from_quaternion(end.orientation))
+            self.root_paths[key] = (end.position.x, end.position.y,
+                                    yaw_from_quaternion(end.orientation))
             self.root_samples[key] = np.array([(self._t(p.header.stamp), p.pose.position.x,
                                                 p.pose.position.y) for p in msg.poses])
             self.root_rpy[key] = np.array([(self._t(p.header.stamp),
                                             *_roll_pitch(p.pose.orientation),
-                                            yaw_from_quaternion(p.pose.orientation)) for p in msg.poses])
+                                            yaw_from_quaternion(p.pose.orientation))
+                                           for p in msg.poses])
 
     def _on_planned(self, msg):
         key = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec

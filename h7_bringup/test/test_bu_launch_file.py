@@ -66,7 +66,8 @@ def test_every_node_runs_an_installed_executable_with_its_own_params(description
     args = {e.args[0]: e.kwargs["default_value"] for e in entities if "executable" not in e.kwargs}
     assert set(args) == {"record", "bag", "teleop"}
     started = {(n.kwargs["package"], n.kwargs["executable"]) for n in nodes}
-    assert {("h7_sim_bridge", "h7_sim_bridge_node"), ("trajectory_manager", "trajectory_manager_node"),
+    assert {("h7_sim_bridge", "h7_sim_bridge_node"),
+            ("trajectory_manager", "trajectory_manager_node"),
             ("pattern_generator", "pattern_generator_node"),
             ("footprint_planner", "footprint_planner_node"),
             ("trajectory_manager", "recorder")} <= started

@@ -14,7 +14,6 @@ The robot has fallen when any of these holds:
 import math
 from dataclasses import dataclass, field
 
-
 import h7_description as hd
 
 from .errors import InvalidConfig

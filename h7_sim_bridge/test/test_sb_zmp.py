@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from h7_sim_bridge import InvalidReference, measured_zmp, sole_cop, wrench_in_world
-from h7_description import quaternion_matrix as quaternion_to_matrix
+from h7_description import quaternion_matrix
 
 IDENT = np.array([[0, 0, 0, 1.0], [0, 0, 0, 1.0]])
 SOLES = np.array([[0.0, 0.1, 0.0], [0.0, -0.1, 0.0]])
@@ -69,7 +69,7 @@ def test_wrench_in_world_moment_transfer():
 
 def test_quaternion_matrix_is_rotation():
     q = np.random.default_rng(0).normal(size=(5, 4))
-    r = quaternion_to_matrix(q)
+    r = quaternion_matrix(q)
     np.testing.assert_allclose(r @ np.swapaxes(r, -1, -2), np.tile(np.eye(3), (5, 1, 1)),
                                atol=1e-12)
 

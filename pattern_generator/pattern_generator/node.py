@@ -442,7 +442,8 @@ class PatternGeneratorNode(Node):
                 if side is None:
                     raise PatternGeneratorError(f"footprint frame {ps.header.frame_id!r}")
                 plan.append((Footprint(side, ps.pose.position.x, ps.pose.position.y,
-                                       yaw_from_quaternion(ps.pose.orientation)), stamp_to_seconds(ps.header.stamp)))
+                                       yaw_from_quaternion(ps.pose.orientation)),
+                             stamp_to_seconds(ps.header.stamp)))
             if pending.landing_time is not None:
                 plan = retimed(plan, pending.landing_time)
             self._check_plan(plan, plan_t)

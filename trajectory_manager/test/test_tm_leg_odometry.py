@@ -10,7 +10,7 @@ import h7_description as hd
 from trajectory_manager.errors import InvalidParameter
 from trajectory_manager.leg_odometry import (SIDES, InvalidMeasurement, LegOdometry,
                                              OdometryParams, SoleKinematics, matrix_to_quat,
-                                             quat_to_matrix, rot_z, yaw_of)
+                                             rot_z, yaw_of)
 
 WEIGHT = 560.0   # [N] about the H7's weight: what the stance sole carries
 
@@ -269,4 +269,4 @@ def test_quaternion_round_trip():
         q = rng.normal(size=4)
         q /= np.linalg.norm(q)
         q *= np.sign(q[3])
-        np.testing.assert_allclose(matrix_to_quat(quat_to_matrix(q)), q, atol=1e-12)
+        np.testing.assert_allclose(matrix_to_quat(hd.quaternion_matrix(q)), q, atol=1e-12)

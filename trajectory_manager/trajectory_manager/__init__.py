@@ -17,12 +17,12 @@ from .streaming import ChunkStreamer, ChunkWindow, TickStats
 from .watchdog import FeedbackWatchdog, WatchdogState
 
 __all__ = [
-    "AcceptanceParams", "AnswerPairing", "Chunk", "ChunkStreamer", "ChunkWindow", "Decision", "Event",
-    "FeedbackWatchdog", "GenerationRequest", "InvalidParameter", "InvalidQuery", "Jump",
-    "LateHalf", "MalformedTrajectory", "ManagerParams", "PairedAnswer", "Phase", "Reason", "RequestScheduler",
-    "RequestState", "Samples", "ScheduleParams", "StoredTrajectory", "StreamParams",
-    "TickStats", "TrajectoryInfo", "TrajectoryManager", "TrajectoryManagerError",
-    "WatchdogParams", "WatchdogState", "answer_key", "ceil_to_tick", "hermite", "interp_zmp", "judge",
-    "make_trajectory", "measure_jump", "parse_info", "reorder_columns", "resample_zmp",
+    "AcceptanceParams", "AnswerPairing", "Chunk", "ChunkStreamer", "ChunkWindow", "Decision",
+    "Event", "FeedbackWatchdog", "GenerationRequest", "InvalidParameter", "InvalidQuery", "Jump",
+    "LateHalf", "MalformedTrajectory", "ManagerParams", "PairedAnswer", "Phase", "Reason",
+    "RequestScheduler", "RequestState", "Samples", "ScheduleParams", "StoredTrajectory",
+    "StreamParams", "TickStats", "TrajectoryInfo", "TrajectoryManager", "TrajectoryManagerError",
+    "WatchdogParams", "WatchdogState", "answer_key", "ceil_to_tick", "hermite", "interp_zmp",
+    "judge", "make_trajectory", "measure_jump", "parse_info", "reorder_columns", "resample_zmp",
     "sample_trajectory", "tick_times", "walking_phase",
 ]

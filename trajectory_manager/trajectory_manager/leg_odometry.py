@@ -130,10 +130,6 @@ class SoleEstimate:
     landings: int
 
 
-#: Rotation (3, 3) of a quaternion (x, y, z, w); the one conversion of h7_description.
-quat_to_matrix = hd.quaternion_matrix
-
-
 def matrix_to_quat(rot):
     """Quaternion (x, y, z, w), w >= 0, of a rotation matrix (3, 3)."""
     m = np.asarray(rot, float)
@@ -200,7 +196,7 @@ class SoleKinematics:
                 link = j.parent
             self._chains[frame] = chain[::-1]
         self._xyz = np.array([j.xyz for j in joints], float)
-        self._rot = np.array([quat_to_matrix(j.quat) for j in joints])
+        self._rot = np.array([hd.quaternion_matrix(j.quat) for j in joints])
         moving = [k for k, j in enumerate(joints) if j.type in ("revolute", "continuous")]
         missing = [joints[k].name for k in moving if joints[k].name not in where]
         if missing or any(j.type == "prismatic" for j in joints):
@@ -291,7 +287,7 @@ class LegOdometry:
         p = self.params
         fk = self.kin.solve(q)
         p_imu_b, r_imu_b = fk[IMU_FRAME]
-        r_world_imu = quat_to_matrix(quat)
+        r_world_imu = hd.quaternion_matrix(quat)
         r_wb_imu = r_world_imu @ r_imu_b.T            # base orientation as the IMU sees it
         sole_b = {s: fk[SOLE_FRAMES[s]] for s in SIDES}
         if self._stance is None:

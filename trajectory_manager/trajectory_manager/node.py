@@ -42,7 +42,7 @@ from .info import parse_info
 from .leg_odometry import (SIDES, SOLE_FRAMES, InvalidMeasurement, LegOdometry,
                            OdometryParams, SoleKinematics, matrix_to_quat)
 from .manager import TrajectoryManager
-from .pairing import AnswerPairing
+from .pairing import AnswerPairing, answer_key
 from .params import flat_defaults, from_flat
 from .store import make_trajectory
 from .streaming import ChunkStreamer, TickStats
@@ -142,7 +142,7 @@ class TrajectoryManagerNode(Node):
         self.manager_params, self.pub_params = from_flat(self._param_values())
         self.manager = TrajectoryManager(self.manager_params)
         self.streamer = ChunkStreamer(self.manager_params.stream)
-        self._request_wall = {}  # round(t2 us) -> wall time the request went out
+        self._request_wall = {}  # answer_key(t2) -> wall time the request went out
         self._asked_wall = {}    # the same, kept until the answer is in (delivery delay)
         self.stats = TickStats()
         self._sim_now = None
@@ -498,7 +498,7 @@ class TrajectoryManagerNode(Node):
         request to the later half of its answer, the generator's own compute time (its
         ``compute_wall_s``) and their difference, the delivery delay (DDS, the footprint
         round trip, queues) [s]."""
-        asked = self._asked_wall.pop(round(info.start_time * 1e6), None)
+        asked = self._asked_wall.pop(answer_key(info.start_time), None)
         arrived = self.pairing.arrival_wall(start)
         if asked is None or arrived is None:
             return
@@ -526,7 +526,7 @@ class TrajectoryManagerNode(Node):
         p = self.manager_params.stream
         if not p.wait_for_generation:
             return None
-        open_t2 = {round(r.t2 * 1e6): r.t2 for r in self.manager.scheduler.open_requests()}
+        open_t2 = {answer_key(r.t2): r.t2 for r in self.manager.scheduler.open_requests()}
         for key in [k for k in self._request_wall if k not in open_t2]:
             del self._request_wall[key]
         waiting = [t2 for key, t2 in open_t2.items()
@@ -556,8 +556,8 @@ class TrajectoryManagerNode(Node):
         present = (self.pub_request.get_subscription_count() > 0
                    and self._sub_traj.get_publisher_count() > 0)
         for req in self.manager.update(now, wall, present):
-            self._request_wall[round(req.t2 * 1e6)] = wall
-            self._asked_wall[round(req.t2 * 1e6)] = wall
+            self._request_wall[answer_key(req.t2)] = wall
+            self._asked_wall[answer_key(req.t2)] = wall
             while len(self._asked_wall) > 64:   # answers that never came
                 del self._asked_wall[next(iter(self._asked_wall))]
             self.pub_request.publish(Header(stamp=to_stamp(req.t2), frame_id=req.connected_to))
