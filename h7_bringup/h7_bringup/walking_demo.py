@@ -532,20 +532,6 @@ class Monitor(Node):
         return 0.0 if self.t0 is None else self.now - self.t0
 
 
-def _steps_walked(contacts):
-    """Lift-offs of either foot (contact -> no contact transitions) = steps taken."""
-    steps = 0
-    for side in ("l", "r"):
-        loaded = True
-        for c in contacts[side]:
-            if loaded and c[1] < LIFT_FORCE:
-                loaded = False
-                steps += 1
-            elif not loaded and c[1] > CONTACT_FORCE:
-                loaded = True
-    return steps
-
-
 def fall_verdict(reported, reasons, safe_stops, drop):
     """(fell, reasons) of a run: the simulator ``reported`` a fall (with its ``reasons``), the
     manager reacted to one (``safe_stops``: [(sim time [s], reason)]), or the root seen on
@@ -582,7 +568,8 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
     else:
         out.update({"fell": True, "fall_reasons": ["no /odom received"]})
     out["steps_walked"] = mon.planned_steps()
-    out["foot_liftoffs_measured"] = _steps_walked(mon.contacts)
+    out["foot_liftoffs_measured"] = ubr.liftoffs(mon.contacts, -math.inf, math.inf,
+                                                 LIFT_FORCE, CONTACT_FORCE)
     planned = mon.planned_end()
     if planned is not None and od.shape[0]:
         # What the accepted trajectories planned, against what the simulated robot did.
