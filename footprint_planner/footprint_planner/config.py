@@ -1,8 +1,8 @@
 """Parameters of the nodes as dataclasses, and where the YAML files live (no ROS here).
 
 A node declares one ROS parameter per dataclass field, named ``<group>.<field>`` (for example
-``step_limits.reach_radius``), with the dataclass default; ``build_group`` turns the values
-back into the dataclass (which validates them).
+``step_limits.reach_radius``), with the dataclass default, and builds the dataclasses back from
+the values (which validate them): ``walking_common.parameters``.
 """
 
 import dataclasses
@@ -40,32 +40,6 @@ class PlannerNodeSettings:
 #: Parameter groups of footprint_planner_node: prefix -> dataclass ('' = no prefix).
 PLANNER_GROUPS = {"": PlannerNodeSettings, "step_limits": StepLimits, "timing": GaitTiming,
                   "command": CommandLimits}
-
-
-def parameter_name(prefix, field_name):
-    return f"{prefix}.{field_name}" if prefix else field_name
-
-
-def group_defaults(groups):
-    """Dict parameter name -> default for every field of every group."""
-    out = {}
-    for prefix, cls in groups.items():
-        for f in dataclasses.fields(cls):
-            out[parameter_name(prefix, f.name)] = f.default
-    return out
-
-
-def build_group(cls, prefix, values):
-    """``cls`` built from ``values`` (dict parameter name -> value); raises InvalidParameter."""
-    kwargs = {}
-    for f in dataclasses.fields(cls):
-        name = parameter_name(prefix, f.name)
-        if name in values:
-            kwargs[f.name] = values[name]
-    try:
-        return cls(**kwargs)
-    except TypeError as exc:
-        raise InvalidParameter(prefix or cls.__name__, kwargs, str(exc)) from exc
 
 
 def config_path(name):

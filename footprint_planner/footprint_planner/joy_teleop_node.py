@@ -11,9 +11,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Joy
 from std_msgs.msg import Float64, String
 
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
-from .node_util import ParameterGroups, ThrottledLogger
+from .node_util import ThrottledLogger
 from .teleop_joy import JoyLimits, JoyMapping, JoyTeleop
 
 NODE_NAME = "joy_teleop"

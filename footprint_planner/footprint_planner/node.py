@@ -15,13 +15,13 @@ from std_msgs.msg import Float64
 
 from walking_common.messages import (quaternion_from_yaw, seconds_to_stamp, stamp_to_seconds,
                                      yaw_from_quaternion)
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
 from .command import Command
 from .config import PLANNER_GROUPS
 from .errors import FootprintPlannerError
 from .footprint import Footprint, FootPose, Stance
-from .node_util import ParameterGroups, ThrottledLogger
+from .node_util import ThrottledLogger
 from .planner import FootprintPlanner
 
 NODE_NAME = "footprint_planner_node"

@@ -16,9 +16,9 @@ from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
-from .node_util import ParameterGroups, ThrottledLogger
+from .node_util import ThrottledLogger
 from .teleop_keys import KeyboardSettings, KeyboardTeleop
 
 NODE_NAME = "teleop_keyboard"

@@ -126,3 +126,109 @@ class SimConfig:
         _positive("push_duration", self.push_duration)
         if int(self.solver_iterations) < 1:
             raise InvalidConfig(f"solver_iterations must be >= 1, got {self.solver_iterations}")
+
+
+@dataclass(frozen=True)
+class BridgeSettings:
+    """The bridge node's own parameters (config/h7_sim_bridge.yaml documents each).
+
+    ``mode`` lockstep | realtime; ``gui``, ``timestep`` [s], ``solver_iterations`` as in
+    SimConfig; rates [Hz] of /clock, the state topics, /diagnostics and the balancer's
+    correction topic; ``real_time_factor`` (realtime mode); ``wait_timeout`` [s, wall] of one
+    wait for a reference in lockstep; ``spin_every_ticks`` [ticks] between executor spins;
+    ``max_reference_lead`` [s] of buffered references; ``command_topic``;
+    ``external_wrench_duration`` [s] of a push; ``balancer_reference_max_gap`` [s].
+    """
+
+    mode: str = "lockstep"
+    gui: bool = False
+    timestep: float = SimConfig.timestep
+    solver_iterations: int = SimConfig.solver_iterations
+    real_time_factor: float = 1.0
+    clock_rate: float = 200.0
+    state_rate: float = 200.0
+    diagnostics_rate: float = 1.0
+    wait_timeout: float = 0.001
+    spin_every_ticks: int = 5
+    max_reference_lead: float = 10.0
+    command_topic: str = "/joint_commands"
+    external_wrench_duration: float = SimConfig.push_duration
+    balancer_rate: float = 100.0
+    balancer_reference_max_gap: float = 0.05
+
+    def validate(self):
+        if self.mode not in ("lockstep", "realtime"):
+            raise InvalidConfig(f"mode must be lockstep or realtime, got {self.mode!r}")
+        for name in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
+                     "wait_timeout", "balancer_rate"):
+            _positive(name, getattr(self, name))
+        if self.spin_every_ticks < 1:
+            raise InvalidConfig(f"spin_every_ticks must be >= 1, got {self.spin_every_ticks}")
+        if not self.command_topic.startswith("/"):
+            raise InvalidConfig(f"command_topic must be an absolute name ('/...'), got "
+                                f"{self.command_topic!r}")
+        return self
+
+    def every(self, rate, dt=None):
+        """Ticks between two events at ``rate`` [Hz] (at least 1)."""
+        return max(1, int(round(1.0 / (rate * (self.timestep if dt is None else dt)))))
+
+
+@dataclass(frozen=True)
+class ModelErrorChoice:
+    """``model_error.preset``: none | realistic (model_error.PRESETS); the model_error.<field>
+    parameters set away from their (off) defaults take precedence over it."""
+
+    preset: str = "none"
+
+
+def parameter_groups():
+    """The node's parameters as dataclass groups (walking_common.parameters): the bridge's own
+    unprefixed, then ``servo.*``, ``contact.*``, ``fall.*``, ``payload.*``,
+    ``sole_feedback.*``, ``balancer.*`` (SimConfig's defaults: off) and ``model_error.*``."""
+    return {
+        "": BridgeSettings,
+        "servo": ServoGains,
+        "contact": ("contact", ContactParams, ("lateral_friction", "spinning_friction",
+                                               "restitution", "min_normal_force")),
+        "fall": ("fall", FallThresholds, ("max_root_drop", "max_tilt",
+                                          "leg_self_collision_is_fall")),
+        "payload": PayloadLimits,
+        "sole_feedback": SoleFeedbackGains,
+        "balancer": ("balancer", SimConfig().balancer),
+        "model_error_preset": ("model_error", ModelErrorChoice),
+        "model_error": ModelError,
+    }
+
+
+#: Groups whose parameters are fixed at start (the backend is built from them).
+START_ONLY_GROUPS = ("contact", "payload", "sole_feedback", "balancer", "model_error_preset",
+                     "model_error")
+#: The bridge's own parameters fixed at start.
+START_ONLY = ("mode", "gui", "timestep", "solver_iterations", "max_reference_lead",
+              "command_topic")
+
+
+def model_error_of(groups):
+    """The ModelError of built parameter groups: the preset's, with every field set away from
+    its default taking precedence."""
+    from dataclasses import fields, replace
+
+    from .model_error import preset
+
+    given = groups["model_error"]
+    err = preset(groups["model_error_preset"].preset, given.seed)
+    default = ModelError()
+    return replace(err, **{f.name: getattr(given, f.name) for f in fields(ModelError)
+                           if f.name != "seed" and getattr(given, f.name)
+                           != getattr(default, f.name)})
+
+
+def sim_config(groups):
+    """The SimConfig of built parameter groups."""
+    s = groups[""]
+    return SimConfig(timestep=s.timestep, gui=s.gui, solver_iterations=s.solver_iterations,
+                     servo=groups["servo"], contact=groups["contact"], fall=groups["fall"],
+                     payload=groups["payload"], sole_feedback=groups["sole_feedback"],
+                     balancer=groups["balancer"], model_error=model_error_of(groups),
+                     push_duration=s.external_wrench_duration)

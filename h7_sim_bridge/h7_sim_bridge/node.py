@@ -15,82 +15,35 @@ import math
 import signal
 import sys
 import time
-from dataclasses import fields, replace
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import InertiaStamped, PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
+from walking_common.parameters import declarations
 
 import h7_description as hd
 
-from online_balancer import BalancerGains
-
 from .balancer_reference import BalancerReferenceBuffer
-from .config import ContactParams, PayloadLimits, ServoGains, SimConfig
+from .config import START_ONLY, START_ONLY_GROUPS, parameter_groups, sim_config
 from .disturbance import InvalidDisturbance
 from .errors import InvalidPayload, InvalidReference, SimBridgeError, UnknownLink
-from .fall import FallThresholds
-from .model_error import ModelError, preset
+from .model_error import ModelError
 from .observation import SIDES
 from .pybullet_backend import PyBulletBackend
 from .reference_buffer import ReferenceBuffer
-from .sole_feedback import SoleFeedbackGains
 
 NODE_NAME = "h7_sim_bridge"
 #: Seconds between two identical error/warning logs.
 LOG_THROTTLE_S = 1.0
 #: When the real-time loop lags wall time by more than this [s], it stops trying to catch up.
 MAX_PACING_LAG_S = 0.1
-
-_DEFAULTS = {
-    "mode": "lockstep",
-    "gui": False,
-    "timestep": SimConfig.timestep,
-    "solver_iterations": SimConfig.solver_iterations,
-    "real_time_factor": 1.0,
-    "clock_rate": 200.0,
-    "state_rate": 200.0,
-    "diagnostics_rate": 1.0,
-    "wait_timeout": 0.001,
-    "spin_every_ticks": 5,
-    "max_reference_lead": 10.0,
-    "command_topic": "/joint_commands",
-    "servo.position_gain": ServoGains.position_gain,
-    "servo.velocity_gain": ServoGains.velocity_gain,
-    "servo.effort_scale": ServoGains.effort_scale,
-    "contact.lateral_friction": ContactParams.lateral_friction,
-    "contact.spinning_friction": ContactParams.spinning_friction,
-    "contact.restitution": ContactParams.restitution,
-    "contact.min_normal_force": ContactParams.min_normal_force,
-    "fall.max_root_drop": FallThresholds.max_root_drop,
-    "fall.max_tilt": FallThresholds.max_tilt,
-    "fall.leg_self_collision_is_fall": FallThresholds.leg_self_collision_is_fall,
-    "payload.max_mass": PayloadLimits.max_mass,
-    "payload.max_offset": PayloadLimits.max_offset,
-    "sole_feedback.gain": SoleFeedbackGains.gain,
-    "sole_feedback.leak_time": SoleFeedbackGains.leak_time,
-    "sole_feedback.limit": SoleFeedbackGains.limit,
-    "sole_feedback.deadband": SoleFeedbackGains.deadband,
-    "external_wrench_duration": SimConfig.push_duration,
-    "balancer_rate": 100.0,
-    "balancer_reference_max_gap": 0.05,
-    "model_error.preset": "none",
-    **{f"balancer.{f.name}": getattr(SimConfig().balancer, f.name) for f in fields(BalancerGains)},
-    **{f"model_error.{f.name}": f.default for f in fields(ModelError)},
-}
-#: Parameters fixed at start (changing them needs a restart).
-_READ_ONLY = {"mode", "gui", "timestep", "solver_iterations", "max_reference_lead",
-              "command_topic"} | {
-    k for k in _DEFAULTS if k.startswith(("contact.", "payload.", "sole_feedback.", "balancer.",
-                                          "model_error."))}
 
 
 def _stamp(msg_stamp, ns):
@@ -106,41 +59,23 @@ class SimBridgeNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        for name, default in _DEFAULTS.items():
-            self.declare_parameter(name, default)
-        p = {n: self.get_parameter(n).value for n in _DEFAULTS}
-        if p["mode"] not in ("lockstep", "realtime"):
-            raise SimBridgeError(f"mode must be lockstep or realtime, got {p['mode']!r}")
-        self._mode = p["mode"]
-        self._config = SimConfig(
-            timestep=float(p["timestep"]), gui=bool(p["gui"]),
-            solver_iterations=int(p["solver_iterations"]),
-            servo=self._servo_from(p), contact=ContactParams(
-                lateral_friction=float(p["contact.lateral_friction"]),
-                spinning_friction=float(p["contact.spinning_friction"]),
-                restitution=float(p["contact.restitution"]),
-                min_normal_force=float(p["contact.min_normal_force"])),
-            fall=self._fall_from(p),
-            payload=PayloadLimits(max_mass=float(p["payload.max_mass"]),
-                                  max_offset=float(p["payload.max_offset"])),
-            sole_feedback=SoleFeedbackGains(
-                gain=float(p["sole_feedback.gain"]),
-                leak_time=float(p["sole_feedback.leak_time"]),
-                limit=float(p["sole_feedback.limit"]),
-                deadband=float(p["sole_feedback.deadband"])),
-            balancer=BalancerGains(**{f.name: type(f.default)(p[f"balancer.{f.name}"])
-                                      for f in fields(BalancerGains)}),
-            model_error=self._model_error_from(p),
-            push_duration=float(p["external_wrench_duration"]))
-        self._rates_from(p)
+        groups = parameter_groups()
+        fixed = set(START_ONLY) | {n for k in START_ONLY_GROUPS
+                                   for n in declarations({k: groups[k]})}
+        self.params = ParameterGroups(self, groups, self._apply_parameters, read_only=fixed,
+                                      errors=(SimBridgeError,))
+        g = self.params.build()
+        st = self._settings = g[""]
+        self._mode = st.mode
+        self._config = sim_config(g)
+        self._rates_from(st)
         self._backend = PyBulletBackend(self._config)
         obs = self._backend.reset()
         self._dt = self._backend.timestep
         self._dt_ns = int(round(self._dt * 1e9))
         self._buffer = ReferenceBuffer(self._dt, initial_positions=obs.joint_positions,
-                                       max_lead=float(p["max_reference_lead"]))
-        self._zmp_ref = BalancerReferenceBuffer(float(p["balancer_reference_max_gap"]))
-        self.add_on_set_parameters_callback(self._on_parameters)
+                                       max_lead=st.max_reference_lead)
+        self._zmp_ref = BalancerReferenceBuffer(st.balancer_reference_max_gap)
 
         self._pub_clock = self.create_publisher(Clock, "/clock", 10)
         self._clock_tick = None       # the tick of the last /clock published
@@ -152,10 +87,7 @@ class SimBridgeNode(Node):
         self._pub_odom = self.create_publisher(Odometry, "/odom", 10)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         # Deep enough for a burst of re-sent chunks (the manager keeps about 3 in flight).
-        self._command_topic = str(p["command_topic"])
-        if not self._command_topic.startswith("/"):
-            raise SimBridgeError(f"command_topic must be an absolute name ('/...'), got "
-                                 f"{self._command_topic!r}")
+        self._command_topic = st.command_topic
         self.create_subscription(JointTrajectory, self._command_topic, self._on_commands, 50)
         self.create_subscription(InertiaStamped, "/walking/payload", self._on_payload, 10)
         self.create_subscription(Path, "/balancer/reference", self._on_balancer_reference, 50)
@@ -180,65 +112,28 @@ class SimBridgeNode(Node):
             f"{self._backend.standing_height:.4f} m")
 
     # ------------------------------------------------------------------ parameters
-    @staticmethod
-    def _model_error_from(p):
-        """The preset's errors, with every model_error.<field> set away from its default
-        taking precedence (fields default to off)."""
-        err = preset(str(p["model_error.preset"]), int(p["model_error.seed"]))
-        changes = {f.name: type(f.default)(p[f"model_error.{f.name}"])
-                   for f in fields(ModelError)
-                   if f.name != "seed" and p[f"model_error.{f.name}"] != f.default}
-        return replace(err, **changes)
+    def _rates_from(self, s):
+        """Tick periods of the rates of BridgeSettings ``s`` (validated), at the backend's
+        timestep once it runs."""
+        dt = getattr(self, "_dt", s.timestep)
+        self._clock_every = s.every(s.clock_rate, dt)
+        self._state_every = s.every(s.state_rate, dt)
+        self._balancer_every = s.every(s.balancer_rate, dt)
+        self._diag_period = 1.0 / s.diagnostics_rate
+        self._rtf_target = s.real_time_factor
+        self._wait_timeout = s.wait_timeout
+        self._spin_every = s.spin_every_ticks
 
-    @staticmethod
-    def _servo_from(p):
-        return ServoGains(position_gain=float(p["servo.position_gain"]),
-                          velocity_gain=float(p["servo.velocity_gain"]),
-                          effort_scale=float(p["servo.effort_scale"]))
-
-    @staticmethod
-    def _fall_from(p):
-        return FallThresholds(max_root_drop=float(p["fall.max_root_drop"]),
-                              max_tilt=float(p["fall.max_tilt"]),
-                              leg_self_collision_is_fall=bool(
-                                  p["fall.leg_self_collision_is_fall"]))
-
-    def _rates_from(self, p):
-        dt = float(p["timestep"]) if "timestep" in p else self._dt
-        for n in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
-                  "wait_timeout", "balancer_rate"):
-            v = float(p[n])
-            if not (math.isfinite(v) and v > 0):
-                raise SimBridgeError(f"{n} must be > 0, got {v!r}")
-        self._clock_every = max(1, int(round(1.0 / (float(p["clock_rate"]) * dt))))
-        self._state_every = max(1, int(round(1.0 / (float(p["state_rate"]) * dt))))
-        self._balancer_every = max(1, int(round(1.0 / (float(p["balancer_rate"]) * dt))))
-        self._diag_period = 1.0 / float(p["diagnostics_rate"])
-        self._rtf_target = float(p["real_time_factor"])
-        self._wait_timeout = float(p["wait_timeout"])
-        self._spin_every = int(p["spin_every_ticks"])
-        if self._spin_every < 1:
-            raise SimBridgeError(f"spin_every_ticks must be >= 1, got {self._spin_every}")
-
-    def _on_parameters(self, params):
-        changed = {q.name: q.value for q in params}
-        fixed = sorted(set(changed) & _READ_ONLY)
-        if fixed:
-            return SetParametersResult(successful=False,
-                                       reason=f"{fixed} are fixed at start (restart the node)")
-        p = {n: self.get_parameter(n).value for n in _DEFAULTS}
-        p.update(changed)
-        p["timestep"] = self._dt
-        try:
-            servo, fall = self._servo_from(p), self._fall_from(p)
-            self._rates_from(p)
-        except (SimBridgeError, TypeError, ValueError) as e:
-            return SetParametersResult(successful=False, reason=str(e))
-        self._backend.set_servo_gains(servo)
-        self._backend.set_fall_thresholds(fall)
+    def _apply_parameters(self, groups):
+        """A validated change of the run-time parameters (servo gains, fall thresholds, rates);
+        the others are refused before (fixed at start)."""
+        self._rates_from(groups[""])
+        self._backend.set_servo_gains(groups["servo"])
+        self._backend.set_fall_thresholds(groups["fall"])
+        self._settings = groups[""]
         self._pace_origin = (time.perf_counter(), self._backend.ticks)
-        self.get_logger().info(f"parameters changed: {changed}")
-        return SetParametersResult(successful=True)
+        self.get_logger().info(f"parameters changed: servo {groups['servo']}, "
+                               f"fall {groups['fall']}, rates {groups['']}")
 
     # ------------------------------------------------------------------ inputs
     def _on_commands(self, msg):

@@ -18,13 +18,14 @@ inputs. Latched topics are sent again to every new subscriber.
 Run: ``python -m h7_viewer.foxglove_node --ros-args --params-file h7_viewer/config/foxglove_server.yaml``
 """
 
+import dataclasses
 import sys
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
 from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
@@ -37,7 +38,8 @@ from .live_server import LiveServer
 
 NODE_NAME = "foxglove_server"
 LOG_THROTTLE_S = 5.0
-_DEFAULTS = LiveConfig()
+#: The parameters (fixed at start): LiveConfig's fields and its scene's, unprefixed.
+PARAMETER_GROUPS = {"": LiveConfig, "scene_params": ("", scene_mod.SceneParams)}
 
 
 class FoxgloveServerNode(Node):
@@ -45,30 +47,8 @@ class FoxgloveServerNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        d, sp = _DEFAULTS, _DEFAULTS.scene_params
-        self.declare_parameter("host", d.host)
-        self.declare_parameter("port", d.port)
-        self.declare_parameter("topics", list(d.topics))
-        self.declare_parameter("discovery_period", d.discovery_period)
-        self.declare_parameter("queue_depth", d.queue_depth)
-        self.declare_parameter("max_rate", d.max_rate)
-        self.declare_parameter("latch_period", d.latch_period)
-        self.declare_parameter("scene", d.scene)
-        self.declare_parameter("tf_period", sp.tf_period)
-        self.declare_parameter("marker_period", sp.marker_period)
-        self.declare_parameter("contact_force", sp.contact_force)
-        g = self.get_parameter
-        self.config = LiveConfig(
-            host=str(g("host").value), port=int(g("port").value),
-            topics=tuple(g("topics").value or ()),
-            discovery_period=float(g("discovery_period").value),
-            queue_depth=int(g("queue_depth").value),
-            max_rate=float(g("max_rate").value),
-            latch_period=float(g("latch_period").value), scene=bool(g("scene").value),
-            scene_params=scene_mod.SceneParams(
-                tf_period=float(g("tf_period").value),
-                marker_period=float(g("marker_period").value),
-                contact_force=float(g("contact_force").value)))
+        groups = ParameterGroups(self, PARAMETER_GROUPS, None).build()
+        self.config = dataclasses.replace(groups[""], scene_params=groups["scene_params"])
         self.live = LiveServer(self.config)
         self._types = {}         # topic -> type name
         self._classes = {}       # scene input topic -> message class

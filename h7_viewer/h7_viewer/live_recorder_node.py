@@ -23,7 +23,7 @@ import dataclasses
 import sys
 
 from rclpy.clock import Clock, ClockType
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.recorder_node import RecorderNode
@@ -32,9 +32,9 @@ from .live import LiveConfig
 from .live_server import LiveServer
 
 NODE_NAME = "recorder"
-#: The live.* parameters, read into LiveConfig's fields of the same names.
-LIVE_FIELDS = ("host", "port", "topics", "max_rate", "latch_period")
-_DEFAULTS = LiveConfig()
+#: The live.* parameters (fixed at start), read into LiveConfig's fields of the same names.
+LIVE_GROUPS = {"live": ("live", LiveConfig, ("host", "port", "topics", "max_rate",
+                                             "latch_period"))}
 
 
 class LiveRecorderNode(RecorderNode):
@@ -42,16 +42,9 @@ class LiveRecorderNode(RecorderNode):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        for name in LIVE_FIELDS:
-            default = getattr(_DEFAULTS, name)
-            self.declare_parameter(f"live.{name}",
-                                   list(default) if isinstance(default, tuple) else default)
-        values = {n: self.get_parameter(f"live.{n}").value for n in LIVE_FIELDS}
-        values["topics"] = tuple(values["topics"] or ())
-        values["port"] = int(values["port"])
+        live = ParameterGroups(self, LIVE_GROUPS, None).build()["live"]
         # The recorder derives the scene; the server only forwards what it encoded.
-        self.live_config = dataclasses.replace(_DEFAULTS, scene=self.scene is not None,
-                                               **values)
+        self.live_config = dataclasses.replace(live, scene=self.scene is not None)
         unrecorded = [t for t in self.live_config.topics if t not in self.config.topics
                       and not self.config.all_topics]
         if unrecorded:

@@ -19,16 +19,15 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
 from trajectory_manager import scene as scene_mod
 
-from .meshcat_scene import MeshcatScene
+from .meshcat_scene import MeshcatScene, ViewSettings
 
 NODE_NAME = "meshcat_view"
-#: Defaults of the parameters (config/meshcat_view.yaml).
-DEFAULT_RATE = 30.0          # [Hz, wall] redraws at most
-DEFAULT_FOLLOW = True        # the camera follows the robot
+#: The parameters (fixed at start): ViewSettings, unprefixed.
+PARAMETER_GROUPS = {"": ViewSettings}
 LOG_THROTTLE_S = 5.0
 _TYPES = {"/joint_states": JointState, "/odom": Odometry, "/walking/footprints": Path,
           "/zmp/desired": PointStamped, "/zmp/measured": PointStamped,
@@ -42,13 +41,9 @@ class MeshcatViewNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         if "use_sim_time" not in self._parameter_overrides:
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
-        self.declare_parameter("rate", DEFAULT_RATE)
-        self.declare_parameter("follow", DEFAULT_FOLLOW)
-        self.declare_parameter("url_file", "")
-        rate = float(self.get_parameter("rate").value)
-        if not rate > 0:
-            raise ValueError(f"rate {rate!r} must be > 0 Hz")
-        self.follow = bool(self.get_parameter("follow").value)
+        settings = ParameterGroups(self, PARAMETER_GROUPS, None).build()[""]
+        rate = settings.rate
+        self.follow = settings.follow
         import meshcat
 
         self.vis = meshcat.Visualizer()
@@ -57,7 +52,7 @@ class MeshcatViewNode(Node):
         self.view = MeshcatScene(self.vis, self.scene)
         self.view.build()
         self.url = self.vis.url()
-        url_file = str(self.get_parameter("url_file").value)
+        url_file = settings.url_file
         if url_file:
             os.makedirs(os.path.dirname(os.path.abspath(url_file)), exist_ok=True)
             with open(url_file, "w", encoding="utf-8") as f:

@@ -24,6 +24,25 @@ CAMERA_OFFSET = (2.0, 1.5, 0.5)
 
 
 @dataclasses.dataclass(frozen=True)
+class ViewSettings:
+    """Parameters of the browser view node (config/meshcat_view.yaml).
+
+    rate: redraws at most this often [Hz, wall].
+    follow: the camera follows the robot.
+    url_file: where the page's address is written ("" = nowhere).
+    """
+
+    rate: float = 30.0
+    follow: bool = True
+    url_file: str = ""
+
+    def validate(self):
+        if not self.rate > 0:
+            raise ValueError(f"rate {self.rate!r} must be > 0 Hz")
+        return self
+
+
+@dataclasses.dataclass(frozen=True)
 class Visual:
     """One URDF visual: ``kind`` box/cylinder/sphere, ``size`` [m] (box: x, y, z; cylinder:
     radius, length; sphere: radius), origin in its link, RGBA colour."""

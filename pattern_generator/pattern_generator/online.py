@@ -82,6 +82,34 @@ class NodeSettings:
     debug_force_invalid: bool = False
 
 
+def parameter_groups():
+    """The node's parameters as dataclass groups (``walking_common.parameters``):
+    ``generator.*``, ``validation.*``, ``degrade.*`` and the node's own, unprefixed."""
+    from .config import GeneratorConfig
+    from .degrade import DegradeSettings
+    from .validation import ValidationMargins
+
+    return {"generator": GeneratorConfig, "validation": ValidationMargins,
+            "degrade": DegradeSettings, "": NodeSettings}
+
+
+def check_parameters(groups):
+    """Raise ValueError for node parameters out of range, across groups (``groups``: the
+    built ``parameter_groups()``)."""
+    cfg, settings = groups["generator"], groups[""]
+    if not (0.001 <= cfg.dt <= 0.05 and 1 <= cfg.max_iterations <= 50
+            and cfg.dt <= settings.publish_period <= 1.0
+            and 0.0 < settings.double_support_share < 0.6 and settings.history >= 2
+            and settings.max_footprints >= 1
+            and 0.0 < settings.min_step_cycle <= settings.max_step_cycle):
+        raise ValueError("out of range: generator.dt in [0.001, 0.05], "
+                         "max_iterations in [1, 50], double_support_share in (0, 0.6), "
+                         "history >= 2, max_footprints >= 1, "
+                         "0 < min_step_cycle <= max_step_cycle, "
+                         "generator.dt <= publish_period <= 1")
+    return groups
+
+
 def step_cycles(footprints, t2, ds_share):
     """Step cycle [s] of every footprint [(Footprint, landing_time)] from the landing times
     (see steps_from_plan); raises PatternGeneratorError unless each is finite and > 0."""

@@ -54,14 +54,18 @@ class ValidationMargins:
     joints are held to their plain limits (the H7's reset pose has the elbows, shoulder yaws
     and third fingers exactly at a limit, so a margin there would refuse every trajectory).
     check_collision: False skips the self-collision check (for studies; keep it on).
+
+    ``joints`` and ``margin_joints`` are not node parameters (metadata ``parameter: False``):
+    the node checks every joint, with the margin on the legs.
     """
 
     joint_range_margin: float = 0.02
     joint_velocity_fraction: float = 0.9
     collision_distance: float = 0.01
     collision_slack: float = 0.01
-    joints: tuple = h7.JOINT_NAMES
-    margin_joints: tuple = h7.LEFT_LEG + h7.RIGHT_LEG
+    joints: tuple = field(default=h7.JOINT_NAMES, metadata={"parameter": False})
+    margin_joints: tuple = field(default=h7.LEFT_LEG + h7.RIGHT_LEG,
+                                 metadata={"parameter": False})
     check_collision: bool = True
 
     def __post_init__(self):

@@ -22,6 +22,7 @@ Run: ``ros2 run trajectory_manager recorder`` or
 ``python -m trajectory_manager.recorder_node --ros-args -p output:=out/bags/run.mcap``.
 """
 
+import dataclasses
 import datetime
 import importlib
 import sys
@@ -32,8 +33,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 from rclpy.serialization import deserialize_message
-from rcl_interfaces.msg import SetParametersResult
-from walking_common.node_util import run_node
+from walking_common.node_util import ParameterGroups, run_node
 
 from . import mcap_schema
 from . import scene as scene_mod
@@ -48,7 +48,15 @@ LOG_THROTTLE_S = 5.0
 # Parameters that only take effect when the bag is opened.
 _START_ONLY = ("output", "chunk_size", "compression", "flush_period", "scene", "tf_period",
                "marker_period", "contact_force")
-_DEFAULTS = RecorderConfig()
+#: The parameters: RecorderConfig's own fields, its writer's and its scene's (all unprefixed).
+PARAMETER_GROUPS = {"": RecorderConfig, "writer": ("", WriterOptions),
+                    "scene_params": ("", scene_mod.SceneParams)}
+
+
+def recorder_config(groups):
+    """The RecorderConfig of the built PARAMETER_GROUPS."""
+    return dataclasses.replace(groups[""], writer=groups["writer"],
+                               scene_params=groups["scene_params"])
 
 
 def _duration(d):
@@ -92,23 +100,9 @@ class RecorderNode(Node):
         # The project runs on simulated time: default use_sim_time to true unless it was given.
         if "use_sim_time" not in self._parameter_overrides:
             self.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, True)])
-        w = _DEFAULTS.writer
-        self.declare_parameter("topics", list(_DEFAULTS.topics))
-        self.declare_parameter("all_topics", _DEFAULTS.all_topics)
-        self.declare_parameter("exclude", list(_DEFAULTS.exclude))
-        self.declare_parameter("output", _DEFAULTS.output)
-        self.declare_parameter("discovery_period", _DEFAULTS.discovery_period)
-        self.declare_parameter("queue_depth", _DEFAULTS.queue_depth)
-        self.declare_parameter("chunk_size", w.chunk_size)
-        self.declare_parameter("compression", w.compression)
-        self.declare_parameter("flush_period", w.flush_period)
-        sp = _DEFAULTS.scene_params
-        self.declare_parameter("scene", _DEFAULTS.scene)
-        self.declare_parameter("tf_period", sp.tf_period)
-        self.declare_parameter("marker_period", sp.marker_period)
-        self.declare_parameter("contact_force", sp.contact_force)
-        self.config = self._read_config()
-        self.add_on_set_parameters_callback(self._on_parameters)
+        self.params = ParameterGroups(self, PARAMETER_GROUPS, self._apply_parameters,
+                                      read_only=_START_ONLY, errors=(RecorderError,))
+        self.config = recorder_config(self.params.build())
 
         self.path = resolve_output(self.config.output)
         self.writer = BagWriter(self.path, self.config.writer, metadata={
@@ -145,46 +139,9 @@ class RecorderNode(Node):
 
     # -- parameters ---------------------------------------------------------------------------
 
-    def _read_config(self, overrides=None):
-        values = {n: self.get_parameter(n).value for n in (
-            "topics", "all_topics", "exclude", "output", "discovery_period", "queue_depth",
-            "chunk_size", "compression", "flush_period", "scene", "tf_period", "marker_period",
-            "contact_force")}
-        values.update(overrides or {})
-        return RecorderConfig(
-            topics=tuple(values["topics"] or ()),
-            all_topics=bool(values["all_topics"]),
-            exclude=tuple(values["exclude"] or ()),
-            output=str(values["output"]),
-            discovery_period=float(values["discovery_period"]),
-            queue_depth=int(values["queue_depth"]),
-            writer=WriterOptions(
-                chunk_size=int(values["chunk_size"]),
-                compression=str(values["compression"]),
-                flush_period=float(values["flush_period"]),
-            ),
-            scene=bool(values["scene"]),
-            scene_params=scene_mod.SceneParams(
-                tf_period=float(values["tf_period"]),
-                marker_period=float(values["marker_period"]),
-                contact_force=float(values["contact_force"]),
-            ),
-        )
-
-    def _on_parameters(self, params):
-        changes = {p.name: p.value for p in params}
-        late = [n for n in _START_ONLY if n in changes]
-        if late:
-            return SetParametersResult(
-                successful=False, reason=f"{late} only take effect at start (bag already open)")
-        try:
-            config = self._read_config(
-                {k: v for k, v in changes.items() if k in (
-                    "topics", "all_topics", "exclude", "discovery_period", "queue_depth")})
-        except (RecorderError, TypeError, ValueError) as e:
-            return SetParametersResult(successful=False, reason=str(e))
-        self.config = config
-        return SetParametersResult(successful=True)
+    def _apply_parameters(self, groups):
+        # (the start-only ones are refused before: what changes here is the topic selection)
+        self.config = recorder_config(groups)
 
     # -- graph --------------------------------------------------------------------------------
 

@@ -56,6 +56,10 @@ COLOURS = {"l": (0.2, 0.45, 1.0, 0.7), "r": (1.0, 0.3, 0.25, 0.7),
            "support_polygon": (1.0, 1.0, 1.0, 1.0)}
 
 
+#: Field metadata of a setting that is not a node parameter (walking_common.parameters).
+CODE_ONLY = {"parameter": False}
+
+
 @dataclasses.dataclass(frozen=True)
 class SceneParams:
     """How often and how the scene is drawn.
@@ -69,16 +73,19 @@ class SceneParams:
     sole_thickness: drawn thickness of a footprint [m].
     zmp_diameter: drawn diameter of a ZMP point [m].
     line_width: width of the support polygon's line [m].
+
+    The nodes that draw the scene take ``tf_period``, ``marker_period`` and
+    ``contact_force`` as parameters; the rest are fixed in code (``CODE_ONLY``).
     """
 
     tf_period: float = 0.02
     marker_period: float = 0.04
-    pair_tolerance: float = 5e-4
-    pair_window: int = 64
+    pair_tolerance: float = dataclasses.field(default=5e-4, metadata=CODE_ONLY)
+    pair_window: int = dataclasses.field(default=64, metadata=CODE_ONLY)
     contact_force: float = 50.0
-    sole_thickness: float = 0.005
-    zmp_diameter: float = 0.03
-    line_width: float = 0.005
+    sole_thickness: float = dataclasses.field(default=0.005, metadata=CODE_ONLY)
+    zmp_diameter: float = dataclasses.field(default=0.03, metadata=CODE_ONLY)
+    line_width: float = dataclasses.field(default=0.005, metadata=CODE_ONLY)
 
     def __post_init__(self):
         for name in ("tf_period", "pair_tolerance"):

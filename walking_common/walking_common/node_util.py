@@ -59,3 +59,57 @@ def run_node(make_node, args=None, *, name, params=None, spin=None, close=None,
         finally:
             rclpy.try_shutdown()
     return code
+
+
+class ParameterGroups:
+    """Declares a node's parameters from its dataclass groups (``walking_common.parameters``:
+    ``prefix.field``, the dataclass default) and validates every change by rebuilding them.
+
+    ``build()`` gives the groups of the current values. On a change, ``read_only`` names are
+    refused unless unchanged, the groups are rebuilt with the new values and ``apply(groups)``
+    is called; a ValueError or TypeError from either (or one of ``errors``) refuses the
+    change with its message as the reason. With ``apply=None`` every parameter is fixed at
+    start.
+    """
+
+    def __init__(self, node, groups, apply, *, read_only=(), errors=()):
+        from rcl_interfaces.msg import SetParametersResult
+
+        from . import parameters
+
+        self._result = SetParametersResult
+        self._parameters = parameters
+        self.node = node
+        self.groups = groups
+        self.apply = apply
+        self.errors = (ValueError, TypeError) + tuple(errors)
+        self.names = list(parameters.declarations(groups))
+        self.read_only = frozenset(self.names if apply is None else read_only)
+        for name, default in parameters.declarations(groups).items():
+            node.declare_parameter(name, default)
+        node.add_on_set_parameters_callback(self._on_set)
+
+    def values(self, changes=()):
+        """Dict name -> value of every declared parameter, with ``changes`` (Parameters)."""
+        values = {n: self.node.get_parameter(n).value for n in self.names}
+        values.update({p.name: p.value for p in changes if p.name in values})
+        return values
+
+    def build(self, values=None):
+        """Dict key -> validated group of ``values`` (the current ones by default)."""
+        return self._parameters.build(self.groups, self.values() if values is None else values)
+
+    def _on_set(self, params):
+        current = self.values()
+        fixed = sorted(p.name for p in params
+                       if p.name in self.read_only and p.value != current.get(p.name))
+        if fixed:
+            return self._result(successful=False,
+                                reason=f"{fixed} are fixed at start (restart the node)")
+        try:
+            groups = self.build(self.values(params))
+            if self.apply is not None:
+                self.apply(groups)
+        except self.errors as exc:
+            return self._result(successful=False, reason=str(exc))
+        return self._result(successful=True)
