@@ -1,7 +1,7 @@
 """Parameter groups of the trajectory manager, one frozen dataclass per topic, SI defaults.
 
-The node declares every field as a ROS parameter with these defaults
-(``config/trajectory_manager.yaml`` documents them); ``validate()`` raises
+The node declares every field as a ROS parameter with these defaults (``parameter_groups``,
+``config/trajectory_manager.yaml`` documents them); ``validate()`` raises
 :class:`~trajectory_manager.errors.InvalidParameter` with the offending value.
 """
 
@@ -239,38 +239,20 @@ _GROUPS = (("schedule", ScheduleParams), ("acceptance", AcceptanceParams),
            ("watchdog", WatchdogParams), ("stream", StreamParams), ("fall", FallParams))
 
 
-def flat_defaults():
-    """Every parameter name -> default, as the node declares them (``tick`` is shared by
-    the schedule and the stream)."""
-    out = {}
-    for _, cls in _GROUPS + (("publish", PublishParams),):
-        for f in fields(cls):
-            out[f.name] = f.default
-    return out
+def parameter_groups():
+    """The node's parameters as dataclass groups (``walking_common.parameters``): the manager's
+    and the node's own unprefixed (``tick`` is shared by the schedule and the stream), the leg
+    odometry's as ``odometry.*``."""
+    from .leg_odometry import OdometryParams
+
+    groups = {name: ("", cls) for name, cls in _GROUPS}
+    groups["publish"] = ("", PublishParams)
+    groups["odometry"] = OdometryParams
+    return groups
 
 
-def from_flat(values):
-    """Build (ManagerParams, PublishParams) from a flat name -> value mapping (missing names
-    take their defaults); raises InvalidParameter."""
-    merged = dict(flat_defaults())
-    merged.update(values)
-
-    def build(cls):
-        kw = {}
-        for f in fields(cls):
-            v = merged[f.name]
-            if isinstance(f.default, bool):
-                if not isinstance(v, bool):
-                    raise InvalidParameter(f.name, v, "a bool")
-            elif isinstance(f.default, int):
-                if isinstance(v, bool) or not isinstance(v, int):
-                    raise InvalidParameter(f.name, v, "an integer")
-            elif isinstance(f.default, float):
-                if isinstance(v, bool) or not isinstance(v, (int, float)):
-                    raise InvalidParameter(f.name, v, "a number")
-                v = float(v)
-            kw[f.name] = v
-        return cls(**kw).validate()
-
-    groups = {name: build(cls) for name, cls in _GROUPS}
-    return ManagerParams(**groups).validate(), build(PublishParams)
+def node_params(groups):
+    """(ManagerParams, PublishParams, OdometryParams) of the built ``parameter_groups()``;
+    raises InvalidParameter."""
+    manager = ManagerParams(**{name: groups[name] for name, _ in _GROUPS}).validate()
+    return manager, groups["publish"], groups["odometry"]
