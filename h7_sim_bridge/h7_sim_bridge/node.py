@@ -11,13 +11,12 @@ messages. The loop runs on wall time (this node never uses sim time):
   the last reference is held.
 """
 
-import math
 import signal
 import sys
 import time
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import InertiaStamped, PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry, Path
 from rclpy.executors import SingleThreadedExecutor
@@ -34,6 +33,8 @@ from .balancer_reference import BalancerReferenceBuffer
 from .config import START_ONLY, START_ONLY_GROUPS, parameter_groups, sim_config
 from .disturbance import InvalidDisturbance
 from .errors import InvalidPayload, InvalidReference, SimBridgeError, UnknownLink
+from .messages import (balancer_values, chunk_arrays, contacts_status, correction_message,
+                       fall_status, kv, seconds, stamp, state_messages)
 from .model_error import ModelError
 from .observation import SIDES
 from .pybullet_backend import PyBulletBackend
@@ -44,14 +45,6 @@ NODE_NAME = "h7_sim_bridge"
 LOG_THROTTLE_S = 1.0
 #: When the real-time loop lags wall time by more than this [s], it stops trying to catch up.
 MAX_PACING_LAG_S = 0.1
-
-
-def _stamp(msg_stamp, ns):
-    msg_stamp.sec, msg_stamp.nanosec = divmod(int(ns), 1_000_000_000)
-
-
-def _kv(key, value):
-    return KeyValue(key=key, value=str(value))
 
 
 class SimBridgeNode(Node):
@@ -138,23 +131,7 @@ class SimBridgeNode(Node):
     # ------------------------------------------------------------------ inputs
     def _on_commands(self, msg):
         try:
-            names = list(msg.joint_names)
-            pts = msg.points
-            k = len(names)
-            if not pts:
-                raise InvalidReference("chunk has no points")
-            if any(len(pt.positions) != k for pt in pts):
-                raise InvalidReference(f"chunk point positions lengths "
-                                       f"{sorted({len(pt.positions) for pt in pts})} != {k} "
-                                       f"joint names")
-            nv = {len(pt.velocities) for pt in pts}
-            if nv not in ({0}, {k}):
-                raise InvalidReference(f"chunk point velocities lengths {sorted(nv)} != {k}")
-            q = np.array([pt.positions for pt in pts], dtype=float)
-            dq = np.array([pt.velocities for pt in pts], dtype=float) if nv == {k} else None
-            tfs = np.array([pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec
-                            for pt in pts])
-            t0 = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            t0, names, tfs, q, dq = chunk_arrays(msg)
             if t0 == 0.0:     # as a joint_trajectory_controller: a zero stamp starts now
                 t0 = (self._backend.ticks + 1) * self._dt
             r = self._buffer.insert(t0, names, tfs, q, dq, now_tick=self._backend.ticks)
@@ -191,8 +168,7 @@ class SimBridgeNode(Node):
 
     def _on_balancer_reference(self, msg):
         try:
-            times = np.array([p.header.stamp.sec + 1e-9 * p.header.stamp.nanosec
-                              for p in msg.poses], dtype=float)
+            times = np.array([seconds(p.header.stamp) for p in msg.poses], dtype=float)
             z = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z]
                           for p in msg.poses], dtype=float).reshape(-1, 3)
             self._zmp_ref.insert(times, z)
@@ -206,7 +182,7 @@ class SimBridgeNode(Node):
         delivery delay does not move it."""
         f, t = msg.wrench.force, msg.wrench.torque
         link = msg.header.frame_id or hd.BASE_LINK
-        stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+        stamp = seconds(msg.header.stamp)
         try:
             push = self._backend.apply_push(link, (f.x, f.y, f.z), (t.x, t.y, t.z),
                                             start=stamp if stamp > 0.0 else None)
@@ -255,7 +231,7 @@ class SimBridgeNode(Node):
 
     def _publish_clock(self, k):
         msg = Clock()
-        _stamp(msg.clock, k * self._dt_ns)
+        stamp(msg.clock, k * self._dt_ns)
         self._pub_clock.publish(msg)
         self._clock_tick = k
 
@@ -293,101 +269,40 @@ class SimBridgeNode(Node):
     # ------------------------------------------------------------------ outputs
     def _publish_state(self, obs):
         ns = self._backend.ticks * self._dt_ns
-        js = JointState()
-        _stamp(js.header.stamp, ns)
-        js.name = list(hd.JOINT_NAMES)
-        js.position = obs.joint_positions.tolist()
-        js.velocity = obs.joint_velocities.tolist()
-        js.effort = obs.joint_efforts.tolist()
+        js, imu, wrenches, zmp, odom = state_messages(obs, ns)
         self._pub_js.publish(js)
-
-        imu = Imu()
-        _stamp(imu.header.stamp, ns)
-        imu.header.frame_id = hd.IMU_FRAME
-        (imu.orientation.x, imu.orientation.y, imu.orientation.z,
-         imu.orientation.w) = obs.imu_orientation.tolist()
-        (imu.angular_velocity.x, imu.angular_velocity.y,
-         imu.angular_velocity.z) = obs.imu_angular_velocity.tolist()
-        (imu.linear_acceleration.x, imu.linear_acceleration.y,
-         imu.linear_acceleration.z) = obs.imu_linear_acceleration.tolist()
         self._pub_imu.publish(imu)
-
-        for k, s in enumerate(SIDES):
-            w = WrenchStamped()
-            _stamp(w.header.stamp, ns)
-            w.header.frame_id = hd.SOLE_FRAMES[s]
-            w.wrench.force.x, w.wrench.force.y, w.wrench.force.z = obs.sole_forces[k].tolist()
-            (w.wrench.torque.x, w.wrench.torque.y,
-             w.wrench.torque.z) = obs.sole_torques[k].tolist()
-            self._pub_wrench[k].publish(w)
-
-        if obs.zmp_valid:  # no ZMP without load on the feet: nothing is published
-            z = PointStamped()
-            _stamp(z.header.stamp, ns)
-            z.header.frame_id = "odom"
-            z.point.x, z.point.y, z.point.z = obs.zmp.tolist()
-            self._pub_zmp.publish(z)
-
-        od = Odometry()
-        _stamp(od.header.stamp, ns)
-        od.header.frame_id = "odom"
-        od.child_frame_id = hd.BASE_LINK
-        pose = od.pose.pose
-        pose.position.x, pose.position.y, pose.position.z = obs.base_position.tolist()
-        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-         pose.orientation.w) = obs.base_orientation.tolist()
-        # nav_msgs/Odometry: the twist is expressed in child_frame_id (base_link).
-        rot = hd.quaternion_matrix(obs.base_orientation)
-        v, w_ = rot.T @ obs.base_linear_velocity, rot.T @ obs.base_angular_velocity
-        tw = od.twist.twist
-        tw.linear.x, tw.linear.y, tw.linear.z = v.tolist()
-        tw.angular.x, tw.angular.y, tw.angular.z = w_.tolist()
-        self._pub_odom.publish(od)
+        for pub, w in zip(self._pub_wrench, wrenches):
+            pub.publish(w)
+        if zmp is not None:  # no ZMP without load on the feet: nothing is published
+            self._pub_zmp.publish(zmp)
+        self._pub_odom.publish(odom)
         self._events(obs, ns)
 
     def _publish_correction(self, out, ns):
         """What the balancer added to the leg references [rad] (the other joints: nothing)."""
-        js = JointState()
-        _stamp(js.header.stamp, ns)
-        js.name = [hd.JOINT_NAMES[i] for i in self._leg_columns]
-        js.position = out.correction[self._leg_columns].tolist()
-        self._pub_correction.publish(js)
+        self._pub_correction.publish(correction_message(out.correction, self._leg_columns, ns))
 
     def _events(self, obs, ns):
         statuses = []
         if obs.fall.fallen != self._fallen:
             self._fallen = obs.fall.fallen
-            st = DiagnosticStatus(name=f"{NODE_NAME}: fall", hardware_id="h7")
+            st = fall_status(f"{NODE_NAME}: fall", obs.fall, obs.time)
             if obs.fall.fallen:
-                st.level = DiagnosticStatus.ERROR
-                st.message = "fallen: " + "; ".join(obs.fall.reasons)
                 self.get_logger().error(f"robot fell at {obs.time:.3f} s: {st.message}")
-            else:
-                st.level = DiagnosticStatus.OK
-                st.message = "standing again"
-            st.values = [_kv("time", f"{obs.time:.3f}"), _kv("root_drop_m",
-                         f"{obs.fall.root_drop:.4f}"),
-                         _kv("tilt_deg", f"{math.degrees(obs.fall.tilt):.2f}")]
             statuses.append(st)
         allowed = set(self._config.fall.allowed_ground_links)
         contacts = (tuple(n for n in obs.ground_links if n not in allowed),
                     obs.leg_self_collisions)
         if contacts != self._contact_state:
             self._contact_state = contacts
-            st = DiagnosticStatus(name=f"{NODE_NAME}: contacts", hardware_id="h7")
-            st.level = DiagnosticStatus.WARN if any(contacts) else DiagnosticStatus.OK
-            st.message = ("unexpected contacts" if any(contacts) else "only soles on the ground")
-            st.values = [_kv("time", f"{obs.time:.3f}"),
-                         _kv("ground_links_other_than_feet", ",".join(contacts[0])),
-                         _kv("leg_self_collisions",
-                             ",".join(f"{a}/{b}" for a, b in contacts[1]))]
-            statuses.append(st)
+            statuses.append(contacts_status(f"{NODE_NAME}: contacts", contacts, obs.time))
         if statuses:
             self._publish_diag(statuses, ns)
 
     def _publish_diag(self, statuses, ns):
         msg = DiagnosticArray()
-        _stamp(msg.header.stamp, ns)
+        stamp(msg.header.stamp, ns)
         msg.status = statuses
         self._pub_diag.publish(msg)
 
@@ -406,31 +321,20 @@ class SimBridgeNode(Node):
                               message="waiting for references" if waiting else "running")
         n = max(self.stats["ticks"], 1)
         end = self._buffer.end_tick
-        st.values = [_kv("mode", self._mode), _kv("sim_time", f"{self._backend.time:.3f}"),
-                     _kv("real_time_factor", f"{rtf:.3f}"),
-                     _kv("tick_cost_ms", f"{1e3 * self.stats['step_time_s'] / n:.3f}"),
-                     _kv("references_until", "" if end is None else f"{end * self._dt:.3f}"),
-                     _kv("chunks_accepted", self.stats["chunks_accepted"]),
-                     _kv("chunks_rejected", self.stats["chunks_rejected"]),
-                     _kv("payload", self._backend.payload),
-                     _kv("sole_feedback_offset_deg", np.round(np.degrees(
+        st.values = [kv("mode", self._mode), kv("sim_time", f"{self._backend.time:.3f}"),
+                     kv("real_time_factor", f"{rtf:.3f}"),
+                     kv("tick_cost_ms", f"{1e3 * self.stats['step_time_s'] / n:.3f}"),
+                     kv("references_until", "" if end is None else f"{end * self._dt:.3f}"),
+                     kv("chunks_accepted", self.stats["chunks_accepted"]),
+                     kv("chunks_rejected", self.stats["chunks_rejected"]),
+                     kv("payload", self._backend.payload),
+                     kv("sole_feedback_offset_deg", np.round(np.degrees(
                          self._backend.sole_feedback_offsets), 2).tolist()),
-                     *self._balancer_values(),
-                     _kv("fallen", self._fallen)]
+                     *balancer_values(self._backend.balancer_output,
+                                       self._config.model_error != ModelError(),
+                                       self.stats["pushes"]),
+                     kv("fallen", self._fallen)]
         self._publish_diag([st], ticks * self._dt_ns)
-
-    def _balancer_values(self):
-        out = self._backend.balancer_output
-        if out is None:
-            return [_kv("balancer", "off")]
-        return [_kv("balancer", "on" if out.healthy else "holding (bad measurement)"),
-                _kv("dcm_error_mm", np.round(1e3 * out.dcm_error, 1).tolist()),
-                _kv("zmp_command_offset_mm", np.round(1e3 * out.zmp_command_offset, 1).tolist()),
-                _kv("foot_damping_deg", np.round(np.degrees(out.foot_damping), 2).tolist()),
-                _kv("posture_deg", np.round(np.degrees(out.posture), 2).tolist()),
-                _kv("force_difference_mm", round(1e3 * out.force_difference, 2)),
-                _kv("model_error", self._config.model_error != ModelError()),
-                _kv("pushes", self.stats["pushes"])]
 
     def request_stop(self):
         """Leave spin_loop at the next iteration (SIGTERM)."""
