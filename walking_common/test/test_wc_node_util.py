@@ -1,6 +1,6 @@
 """run_node: Ctrl-C while a 1 kHz timer publishes exits 0 and runs close(); a named start-up
-error is one line and exit code 1; a real error while the context is valid propagates. Each
-case is a real process."""
+error and a parameter that is not finite are each one line and exit code 1; a real error while the
+context is valid propagates. Each case is a real process."""
 
 import os
 import signal
@@ -51,6 +51,16 @@ def test_a_named_start_up_error_is_one_line_and_exit_code_1():
     out, err = _start("bad_start").communicate(timeout=30)
     lines = [x for x in err.splitlines() if x.strip()]
     assert "[spin_probe] cannot start: the port is in use" in lines, err[-2000:]
+    assert "Traceback" not in err
+
+
+def test_a_bad_parameter_is_one_line_and_exit_code_1():
+    proc = _start("bad_param")
+    out, err = proc.communicate(timeout=30)
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert proc.returncode == 1, err[-2000:]
+    assert any(x.startswith("[spin_probe] cannot start: parameter gain=nan: must be finite")
+               for x in lines), err[-2000:]
     assert "Traceback" not in err
 
 

@@ -30,8 +30,13 @@ def run_node(make_node, args=None, *, name, params=None, spin=None, close=None,
     the YAML given as ``--params-file`` before the user's arguments (None: none);
     ``spin(node)`` replaces ``rclpy.spin``; ``close(node)`` runs before ``destroy_node``;
     ``startup_errors`` are the exception types reported as one line, ``[name] cannot start:
-    ...`` (or ``stopped: ...`` once the node runs), with exit code 1.
+    ...`` (or ``stopped: ...`` once the node runs), with exit code 1; a bad parameter
+    (``parameters.InvalidParameter``) always is.
     """
+    from .parameters import InvalidParameter
+
+    # A parameter of the wrong type or not finite is a start-up error of every node.
+    startup_errors = tuple(startup_errors) + (InvalidParameter,)
     argv = list(sys.argv if args is None else args)
     if params is not None:
         argv = with_params_file(argv, *params)
