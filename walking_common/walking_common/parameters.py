@@ -3,9 +3,10 @@
 A node's parameters are the fields of its dataclass **groups**, ``{key: cls}``,
 ``{key: (prefix, cls)}`` or ``{key: (prefix, cls, field names)}`` (only those fields), where
 ``cls`` may also be an instance whose values are the defaults: field ``f`` of a group with
-prefix ``p`` is the ROS parameter ``p.f`` (just ``f`` when ``p`` is ``""``), and its default is the field's default, so the dataclass is
-the single place a default is written (each package's ``config/*.yaml`` documents the same
-values, and ``test/test_config_keys.py`` holds the two together). With a plain ``cls`` the
+prefix ``p`` is the ROS parameter ``p.f`` (just ``f`` when ``p`` is ``""``), and its default
+is the field's default, so the dataclass is the single place a default is written (each
+package's ``config/*.yaml`` documents the same values, and ``test/test_config_keys.py`` holds
+the two together). With a plain ``cls`` the
 prefix is the key. Several flat groups may name the same field (the trajectory manager's
 ``tick``): they then share one parameter, which must have one default.
 
