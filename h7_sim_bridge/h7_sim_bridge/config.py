@@ -5,13 +5,14 @@ node builds these from its parameters.
 """
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
+
+from online_balancer import BalancerGains
+from walking_common.parameters import declarations
 
 from .errors import InvalidConfig
-from online_balancer import BalancerGains
-
 from .fall import FallThresholds
-from .model_error import ModelError
+from .model_error import ModelError, preset
 from .sole_feedback import SoleFeedbackGains
 
 
@@ -209,13 +210,14 @@ START_ONLY = ("mode", "gui", "timestep", "solver_iterations", "max_reference_lea
               "command_topic")
 
 
+def start_only_parameters(groups):
+    """Names of the parameters of ``groups`` (parameter_groups()) fixed at start."""
+    return set(START_ONLY) | set(declarations({k: groups[k] for k in START_ONLY_GROUPS}))
+
+
 def model_error_of(groups):
     """The ModelError of built parameter groups: the preset's, with every field set away from
     its default taking precedence."""
-    from dataclasses import fields, replace
-
-    from .model_error import preset
-
     given = groups["model_error"]
     err = preset(groups["model_error_preset"].preset, given.seed)
     default = ModelError()

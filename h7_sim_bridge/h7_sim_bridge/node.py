@@ -25,12 +25,11 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import JointTrajectory
 from walking_common.node_util import ParameterGroups, run_node
-from walking_common.parameters import declarations
 
 import h7_description as hd
 
 from .balancer_reference import BalancerReferenceBuffer
-from .config import START_ONLY, START_ONLY_GROUPS, parameter_groups, sim_config
+from .config import parameter_groups, sim_config, start_only_parameters
 from .disturbance import InvalidDisturbance
 from .errors import InvalidPayload, InvalidReference, SimBridgeError, UnknownLink
 from .messages import (balancer_values, chunk_arrays, contacts_status, correction_message,
@@ -53,9 +52,8 @@ class SimBridgeNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         groups = parameter_groups()
-        fixed = set(START_ONLY) | {n for k in START_ONLY_GROUPS
-                                   for n in declarations({k: groups[k]})}
-        self.params = ParameterGroups(self, groups, self._apply_parameters, read_only=fixed,
+        self.params = ParameterGroups(self, groups, self._apply_parameters,
+                                      read_only=start_only_parameters(groups),
                                       errors=(SimBridgeError,))
         g = self.params.build()
         st = self._settings = g[""]

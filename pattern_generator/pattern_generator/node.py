@@ -51,7 +51,6 @@ class PatternGeneratorNode(Node):
     def __init__(self, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
         self._log_times = {}
-        self.online = None
         self.params = ParameterGroups(self, parameter_groups(), self._apply_parameters,
                                       errors=(PatternGeneratorError,))
         self.online = OnlineGenerator(self.params.build(), self._warn,
@@ -86,8 +85,7 @@ class PatternGeneratorNode(Node):
 
     def _apply_parameters(self, groups):
         """A validated parameter change (raises ValueError to refuse it)."""
-        if self.online is not None:
-            self.online.configure(groups)
+        self.online.configure(groups)
 
     # -- helpers ----------------------------------------------------------------------------
     def _now(self):
@@ -106,8 +104,7 @@ class PatternGeneratorNode(Node):
     def _warn(self, message, key=None):
         key = key or message.split(":")[0]
         now = time.monotonic()
-        period = self.online.settings.log_throttle if self.online is not None else 0.0
-        if now - self._log_times.get(key, -math.inf) >= period:
+        if now - self._log_times.get(key, -math.inf) >= self.online.settings.log_throttle:
             self._log_times[key] = now
             self.get_logger().warning(message)
 

@@ -17,8 +17,7 @@ def _setup():
     mgr = TrajectoryManager()
     streamer = ChunkStreamer(StreamParams())
     warnings = []
-    intake = AnswerIntake(mgr, streamer, mgr.params.acceptance, grace=0.5, time_reset=1.0,
-                          warn=warnings.append)
+    intake = AnswerIntake(mgr, streamer, grace=0.5, time_reset=1.0, warn=warnings.append)
     now = 0.0
     reqs = []
     while not reqs:

@@ -56,20 +56,17 @@ def delivery_values(info, decision, asked, arrived):
 
 
 class AnswerIntake:
-    """See the module docstring. ``manager``: the TrajectoryManager (replace ``.manager`` and
-    ``.streamer`` when the simulation restarts, and call ``clear``); ``streamer``: the
-    ChunkStreamer; ``grace`` [s] and ``time_reset`` [s]: AnswerPairing's."""
+    """See the module docstring. ``manager``: the TrajectoryManager (its acceptance parameters
+    judge an answer's shape); ``streamer``: the ChunkStreamer; ``grace`` [s] and
+    ``time_reset`` [s]: AnswerPairing's. A restarted simulation gets a new intake with its new
+    manager."""
 
-    def __init__(self, manager, streamer, acceptance, grace, time_reset, warn):
-        self.manager, self.streamer, self.acceptance = manager, streamer, acceptance
+    def __init__(self, manager, streamer, grace, time_reset, warn):
+        self.manager, self.streamer = manager, streamer
         self.pairing = AnswerPairing(grace, time_reset)
         self.warn = warn
         self._request_wall = {}  # answer_key(t2) -> wall time the request went out
         self._asked_wall = {}    # the same, kept until the answer is in (delivery delay)
-
-    def clear(self):
-        self.pairing.clear()
-        self._asked_wall.clear()
 
     def requested(self, t2, wall):
         self._request_wall[answer_key(t2)] = wall
@@ -161,7 +158,7 @@ class AnswerIntake:
         if paired is None:
             return None
         start, data, info, arrival = paired.start, paired.data, paired.info, paired.arrival
-        p = self.acceptance
+        p = self.manager.params.acceptance
         try:
             if isinstance(data, MalformedTrajectory):
                 raise data

@@ -62,8 +62,7 @@ class TrajectoryManagerNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         self.params = ParameterGroups(self, parameter_groups(), self._apply_parameters,
                                       read_only=START_ONLY, errors=(InvalidParameter,))
-        self.manager_params, self.pub_params, self.odometry_params = node_params(
-            self.params.build())
+        self.manager_params, self.pub_params, odometry_params = node_params(self.params.build())
         self.manager = TrajectoryManager(self.manager_params)
         self.streamer = ChunkStreamer(self.manager_params.stream)
         self.stats = TickStats()
@@ -72,14 +71,12 @@ class TrajectoryManagerNode(Node):
         self._last_zmp = -math.inf
         self._last_phase_pub = -math.inf
         self._last_stats = time.monotonic()
-        self.intake = AnswerIntake(self.manager, self.streamer, self.manager_params.acceptance,
-                                   self.pub_params.pairing_grace, TIME_RESET_THRESHOLD,
-                                   self._warn)
+        self.intake = self._new_intake()
         self._dropped_inputs = 0
         self._stall_time, self._stall_wall = None, time.monotonic()
         self.resends = 0          # buffered references sent again because sim time stood still
         self.odometry = OdometryFeed(SoleKinematics(_urdf_text(), JOINT_NAMES),
-                                     self.odometry_params, self._warn)
+                                     odometry_params, self._warn)
         self._referenced_attitude = None  # (3, 3) base attitude the references give, or None
 
         reliable = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -123,12 +120,14 @@ class TrajectoryManagerNode(Node):
         """Use validated parameter groups (raises InvalidParameter to refuse them)."""
         manager_params, pub_params, odometry_params = node_params(groups)
         self.manager.set_params(manager_params)
-        self.odometry_params = odometry_params
         self.odometry.reconfigure(odometry_params)
         self.manager_params, self.pub_params = manager_params, pub_params
         self.streamer.params = manager_params.stream
-        self.intake.acceptance = manager_params.acceptance
         self.intake.pairing.grace = pub_params.pairing_grace
+
+    def _new_intake(self):
+        return AnswerIntake(self.manager, self.streamer, self.pub_params.pairing_grace,
+                            TIME_RESET_THRESHOLD, self._warn)
 
     # ------------------------------------------------------------ helpers
     def _guard(self, callback):
@@ -158,8 +157,7 @@ class TrajectoryManagerNode(Node):
                                       " restarting the manager")
             self.manager = TrajectoryManager(self.manager_params)
             self.streamer = ChunkStreamer(self.manager_params.stream)
-            self.intake.manager, self.intake.streamer = self.manager, self.streamer
-            self.intake.clear()
+            self.intake = self._new_intake()
             self._last_executed = self._last_zmp = -math.inf
             self.odometry.reset()
         self._sim_now = t

@@ -88,9 +88,10 @@ class ParameterGroups:
         self.groups = groups
         self.apply = apply
         self.errors = (ValueError, TypeError) + tuple(errors)
-        self.names = list(parameters.declarations(groups))
+        defaults = parameters.declarations(groups)
+        self.names = list(defaults)
         self.read_only = frozenset(self.names if apply is None else read_only)
-        for name, default in parameters.declarations(groups).items():
+        for name, default in defaults.items():
             node.declare_parameter(name, default)
         node.add_on_set_parameters_callback(self._on_set)
 
@@ -111,8 +112,9 @@ class ParameterGroups:
         if fixed:
             return self._result(successful=False,
                                 reason=f"{fixed} are fixed at start (restart the node)")
+        current.update({p.name: p.value for p in params if p.name in current})
         try:
-            groups = self.build(self.values(params))
+            groups = self.build(current)
             if self.apply is not None:
                 self.apply(groups)
         except self.errors as exc:

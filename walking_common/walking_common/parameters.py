@@ -6,9 +6,9 @@ A node's parameters are the fields of its dataclass **groups**, ``{key: cls}``,
 prefix ``p`` is the ROS parameter ``p.f`` (just ``f`` when ``p`` is ``""``), and its default
 is the field's default, so the dataclass is the single place a default is written (each
 package's ``config/*.yaml`` documents the same values, and ``test/test_config_keys.py`` holds
-the two together). With a plain ``cls`` the
-prefix is the key. Several flat groups may name the same field (the trajectory manager's
-``tick``): they then share one parameter, which must have one default.
+the two together). With a plain ``cls`` the prefix is the key. Several flat groups may name
+the same field (the trajectory manager's ``tick``): they then share one parameter, which must
+have one default.
 
 Only fields whose default is a bool, int, float, str or a tuple/list of them are parameters;
 a nested dataclass (e.g. ``LiveConfig.scene_params``) is not, nor a field whose metadata says
