@@ -1,7 +1,8 @@
 """ROS messages of the trajectory manager node, to and from the cores' arrays (ROS side).
 
-``trajectory_arrays`` reads a JointTrajectory answer; ``chunk_message``,
-``balancer_reference_message`` and ``measured_soles_message`` build what the node publishes;
+``trajectory_arrays`` reads a JointTrajectory answer and ``path_arrays`` its desired ZMP or
+root path; ``chunk_message``, ``balancer_reference_message``, ``measured_soles_message``,
+``executed_message``, ``zmp_message`` and ``diagnostics`` build what the node publishes;
 ``status`` a diagnostic_msgs status. Layouts: docs/interfaces.md.
 """
 
@@ -9,10 +10,11 @@ import array
 
 import numpy as np
 from builtin_interfaces.msg import Duration
-from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import PoseStamped
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, PoseStamped
 from h7_description import JOINT_NAMES
 from nav_msgs.msg import Path
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from walking_common.messages import seconds_to_stamp as to_stamp
@@ -109,3 +111,39 @@ def status(name, level, message, values):
     return DiagnosticStatus(level=LEVEL_BYTES[level], name=name, message=message,
                             hardware_id="h7",
                             values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+
+
+def path_arrays(msg, columns):
+    """(start [s], times (N,) [s], rows (N, len(columns))) of a Path answer: each pose's
+    ``columns``, names of ``position.x``.. ``orientation.w``; raises ValueError/TypeError."""
+    def value(pose, name):
+        part, axis = name.split(".")
+        return getattr(getattr(pose, part), axis)
+    times = np.array([to_sec(p.header.stamp) for p in msg.poses], dtype=float)
+    rows = np.array([[value(p.pose, c) for c in columns] for p in msg.poses],
+                    dtype=float).reshape(-1, len(columns))
+    return to_sec(msg.header.stamp), times, rows
+
+
+#: path_arrays columns of the desired ZMP (x, y in odom) and of the root path (pose in odom).
+ZMP_COLUMNS = ("position.x", "position.y")
+ROOT_COLUMNS = ("position.x", "position.y", "position.z", "orientation.x", "orientation.y",
+                "orientation.z", "orientation.w")
+
+
+def executed_message(t, positions, velocities):
+    """/walking/executed: the reference at ``t`` [s] (JOINT_NAMES order, rad, rad/s)."""
+    return JointState(header=Header(stamp=to_stamp(t)), name=list(JOINT_NAMES),
+                      position=darray(positions), velocity=darray(velocities))
+
+
+def zmp_message(t, xy):
+    """/zmp/desired: the desired ZMP (2,) [m] in odom at ``t`` [s]."""
+    msg = PointStamped(header=Header(stamp=to_stamp(t), frame_id="odom"))
+    msg.point.x, msg.point.y = float(xy[0]), float(xy[1])
+    return msg
+
+
+def diagnostics(t, statuses):
+    """DiagnosticArray of ``statuses`` stamped ``t`` [s]."""
+    return DiagnosticArray(header=Header(stamp=to_stamp(t)), status=list(statuses))
