@@ -31,7 +31,7 @@ from trajectory_manager import mcap_schema
 from trajectory_manager import scene as scene_mod
 from trajectory_manager.recorder import RecorderConfig, scene_encoders, select_topics
 from trajectory_manager.recorder_errors import RecorderError
-from trajectory_manager.recorder_node import message_class
+from walking_common.messages import message_class
 
 from .live import LiveConfig, MessageClock
 from .live_server import LiveServer

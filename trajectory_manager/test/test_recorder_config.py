@@ -7,7 +7,8 @@ import pytest
 import yaml
 
 from trajectory_manager.recorder import (
-    PROJECT_TOPICS, RecorderConfig, WriterOptions, resolve_output, select_topics)
+    INFINITE_DURATION, PROJECT_TOPICS, RecorderConfig, WriterOptions, offered_profile,
+    requested_policies, resolve_output, select_topics)
 from trajectory_manager.recorder_errors import RecorderError
 from trajectory_manager.scene import DERIVED_TOPICS
 
@@ -81,3 +82,41 @@ def test_bad_config_raises_with_the_value(kwargs):
     with pytest.raises(RecorderError) as e:
         RecorderConfig(**kwargs)
     assert repr(next(iter(kwargs.values()))).strip("(),") in str(e.value)
+
+
+class _Policy:
+    def __init__(self, name):
+        self.name = name
+
+
+class _Duration:
+    def __init__(self, ns):
+        self.nanoseconds = ns
+
+
+def _offered(reliability="RELIABLE", durability="VOLATILE", deadline_ns=2**63 - 1):
+    """A publisher endpoint's QoS as rclpy gives it (enum members with ``name``)."""
+    class Qos:
+        pass
+    q = Qos()
+    q.history, q.depth = _Policy("KEEP_LAST"), 7
+    q.reliability, q.durability = _Policy(reliability), _Policy(durability)
+    q.deadline, q.lifespan = _Duration(deadline_ns), _Duration(1_500_000_000)
+    q.liveliness, q.liveliness_lease_duration = _Policy("AUTOMATIC"), _Duration(-1)
+    q.avoid_ros_namespace_conventions = False
+    return q
+
+
+def test_offered_profiles_in_rosbag2_terms_and_the_policies_asked_for():
+    p = offered_profile(_offered())
+    assert (p.history, p.depth, p.reliability, p.durability) == ("keep_last", 7, "reliable",
+                                                                   "volatile")
+    assert p.deadline == INFINITE_DURATION and p.lifespan == (1, 500_000_000)
+    assert p.liveliness_lease_duration == INFINITE_DURATION          # negative: infinite
+    latched = offered_profile(_offered(durability="TRANSIENT_LOCAL"))
+    best_effort = offered_profile(_offered(reliability="BEST_EFFORT"))
+    assert requested_policies([p]) == (True, False)
+    assert requested_policies([latched]) == (True, True)
+    # one publisher without it and the subscription must not ask for it, or it would not match
+    assert requested_policies([latched, p]) == (True, False)
+    assert requested_policies([p, best_effort]) == (False, False)

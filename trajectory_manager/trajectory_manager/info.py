@@ -55,7 +55,8 @@ def parse_info(level, values, start_time=None):
     """Parse a DiagnosticStatus: ``level`` (int 0-3 or bytes) and ``values`` (dict str->str).
 
     start_time: fallback [s] when the values carry no ``start_time``. An OK info must carry
-    trajectory_id, start_time, next_connection_time, end_time and ``validation`` = "ok". Raises MalformedTrajectory.
+    trajectory_id, start_time, next_connection_time, end_time and ``validation`` = "ok".
+    Raises MalformedTrajectory.
     """
     if isinstance(level, (bytes, bytearray)):
         level = level[0] if len(level) else -1

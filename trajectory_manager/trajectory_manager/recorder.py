@@ -64,7 +64,8 @@ PROJECT_TOPICS = (
     "/walking/payload", "/walking/generation_request", "/walking/plan_request",
     "/walking/footprints", "/walking/joint_trajectory", "/walking/trajectory_info",
     "/walking/root_trajectory", "/walking/desired_zmp", "/walking/planned_footprints",
-    "/walking/measured_soles", "/joint_commands", "/walking/executed", "/walking/phase", "/zmp/desired", "/clock",
+    "/walking/measured_soles", "/joint_commands", "/walking/executed", "/walking/phase",
+    "/zmp/desired", "/clock",
     "/joint_states", "/imu", "/l_sole/wrench", "/r_sole/wrench", "/zmp/measured", "/odom",
     "/balancer/reference", "/balancer/correction", "/sim/external_wrench", "/diagnostics",
 )
@@ -173,6 +174,42 @@ class QosProfile:
             "liveliness_lease_duration": dur(self.liveliness_lease_duration),
             "avoid_ros_namespace_conventions": bool(self.avoid_ros_namespace_conventions),
         }
+
+
+def _policy_name(policy):
+    return policy.name.lower() if hasattr(policy, "name") else "unknown"
+
+
+def _duration(d):
+    """A Duration with ``nanoseconds`` -> (sec, nsec) as rosbag2 writes it (infinite ->
+    INFINITE_DURATION)."""
+    ns = int(d.nanoseconds)
+    if ns >= INFINITE_DURATION[0] * 10**9 + INFINITE_DURATION[1] or ns < 0:
+        return INFINITE_DURATION
+    return divmod(ns, 10**9)
+
+
+def offered_profile(qos):
+    """A publisher endpoint's QoS (an rclpy QoSProfile, read by its fields) -> QosProfile."""
+    return QosProfile(
+        history=_policy_name(qos.history),
+        depth=int(qos.depth),
+        reliability=_policy_name(qos.reliability),
+        durability=_policy_name(qos.durability),
+        deadline=_duration(qos.deadline),
+        lifespan=_duration(qos.lifespan),
+        liveliness=_policy_name(qos.liveliness),
+        liveliness_lease_duration=_duration(qos.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
+    )
+
+
+def requested_policies(offered):
+    """(reliable, transient_local) for a subscription to publishers offering ``offered``
+    (QosProfiles): each only if every publisher offers it, as rosbag2 does, so that no
+    publisher is left unmatched."""
+    return (all(p.reliability == "reliable" for p in offered),
+            all(p.durability == "transient_local" for p in offered))
 
 
 def offered_qos_yaml(profiles):

@@ -14,9 +14,10 @@ With ``scene`` (the default) the node also writes what a 3D view needs, derived 
 recorded topics by ``trajectory_manager.scene``: ``/tf`` (every link, from /joint_states and
 /odom), ``/tf_static``, ``/robot_description`` (the H7 URDF; both latched) and
 ``/walking/markers``. Their types need no typesupport: they are CDR-encoded from their ros2msg
-definitions (tf2_msgs/TFMessage is carried by ``mcap_schema``, it has no PyPI wheel). Chunks are closed and flushed every ``flush_period`` on the steady clock
-(not sim time: a paused simulation still gets its data to disk), so a killed recorder loses at
-most that much. SIGINT / SIGTERM close the file with its summary and footer.
+definitions (tf2_msgs/TFMessage is carried by ``mcap_schema``, it has no PyPI wheel). Chunks
+are closed and flushed every ``flush_period`` on the steady clock (not sim time: a paused
+simulation still gets its data to disk), so a killed recorder loses at most that much.
+SIGINT / SIGTERM close the file with its summary and footer.
 
 Run: ``ros2 run trajectory_manager recorder`` or
 ``python -m trajectory_manager.recorder_node --ros-args -p output:=out/bags/run.mcap``.
@@ -24,7 +25,6 @@ Run: ``ros2 run trajectory_manager recorder`` or
 
 import dataclasses
 import datetime
-import importlib
 import sys
 
 from rclpy.clock import Clock, ClockType
@@ -33,13 +33,14 @@ from rclpy.parameter import Parameter
 from rclpy.qos import (
     DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy)
 from rclpy.serialization import deserialize_message
+from walking_common.messages import message_class
 from walking_common.node_util import ParameterGroups, run_node
 
 from . import mcap_schema
 from . import scene as scene_mod
 from .recorder import (
-    INFINITE_DURATION, BagWriter, QosProfile, RecorderConfig, WriterOptions, log_time_ns,
-    resolve_output, scene_encoders, select_topics)
+    BagWriter, QosProfile, RecorderConfig, WriterOptions, log_time_ns, offered_profile,
+    requested_policies, resolve_output, scene_encoders, select_topics)
 from .recorder_errors import RecorderError
 
 NODE_NAME = "recorder"
@@ -57,39 +58,6 @@ def recorder_config(groups):
     """The RecorderConfig of the built PARAMETER_GROUPS."""
     return dataclasses.replace(groups[""], writer=groups["writer"],
                                scene_params=groups["scene_params"])
-
-
-def _duration(d):
-    """rclpy Duration -> (sec, nsec) as rosbag2 writes it (infinite -> INFINITE_DURATION)."""
-    ns = int(d.nanoseconds)
-    if ns >= INFINITE_DURATION[0] * 10**9 + INFINITE_DURATION[1] or ns < 0:
-        return INFINITE_DURATION
-    return divmod(ns, 10**9)
-
-
-def _policy_name(policy):
-    return policy.name.lower() if hasattr(policy, "name") else "unknown"
-
-
-def offered_profile(qos):
-    """rclpy QoSProfile (of a publisher endpoint) -> QosProfile for the bag metadata."""
-    return QosProfile(
-        history=_policy_name(qos.history),
-        depth=int(qos.depth),
-        reliability=_policy_name(qos.reliability),
-        durability=_policy_name(qos.durability),
-        deadline=_duration(qos.deadline),
-        lifespan=_duration(qos.lifespan),
-        liveliness=_policy_name(qos.liveliness),
-        liveliness_lease_duration=_duration(qos.liveliness_lease_duration),
-        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions),
-    )
-
-
-def message_class(type_name):
-    """``'pkg/msg/Name'`` -> the generated Python class (ImportError/AttributeError if none)."""
-    pkg, interface, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{interface}"), name)
 
 
 class RecorderNode(Node):
@@ -163,18 +131,16 @@ class RecorderNode(Node):
             # Only subscribers so far (e.g. our own /clock time source): the QoS to request
             # depends on the publishers' offers, so wait for one (next discovery).
             return
-        offered = [i.qos_profile for i in infos]
+        offered = [offered_profile(i.qos_profile) for i in infos]
         try:
             cls = message_class(type_name)
-            type_hash = str(infos[0].topic_type_hash)
-            self.writer.add_topic(topic, type_name, [offered_profile(q) for q in offered],
-                                  type_hash=type_hash)
+            self.writer.add_topic(topic, type_name, offered,
+                                  type_hash=str(infos[0].topic_type_hash))
         except (RecorderError, ImportError, AttributeError, ValueError) as e:
             self._skipped.add(topic)
             self.get_logger().warning(f"not recording {topic} [{type_name}]: {e}")
             return
-        reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
-        latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+        reliable, latched = requested_policies(offered)
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST,
             depth=self.config.queue_depth,
@@ -187,8 +153,8 @@ class RecorderNode(Node):
         self._subscriptions_by_topic[topic] = self.create_subscription(
             cls, topic, lambda data, t=topic: self._on_message(t, data), qos, raw=True)
         self.get_logger().info(
-            f"subscribed {topic} [{type_name}] {_policy_name(qos.reliability)}/"
-            f"{_policy_name(qos.durability)}")
+            f"subscribed {topic} [{type_name}] {qos.reliability.name.lower()}/"
+            f"{qos.durability.name.lower()}")
 
     # -- data ---------------------------------------------------------------------------------
 

@@ -1,4 +1,5 @@
-"""Message field conversions every node needs, written once: stamps and planar orientations.
+"""Message field conversions every node needs, written once: stamps, planar orientations and
+the Python class of a message type.
 
 Times are seconds [s] as floats (ROS time rounded to the nanosecond on the way back);
 orientations follow REP-103 (yaw about z, the ZYX convention R = Rz(yaw) Ry(pitch) Rx(roll)).
@@ -6,6 +7,7 @@ The functions take any object with the message's fields (rclpy messages, or the 
 reader deserialises).
 """
 
+import importlib
 import math
 
 from builtin_interfaces.msg import Time
@@ -42,3 +44,9 @@ def quaternion_from_rpy(q, yaw, roll=0.0, pitch=0.0):
 def quaternion_from_yaw(q, yaw):
     """Fill geometry_msgs/Quaternion ``q`` with the rotation ``yaw`` [rad] about z; returns q."""
     return quaternion_from_rpy(q, yaw)
+
+
+def message_class(type_name):
+    """``'pkg/msg/Name'`` -> the generated Python class (ImportError/AttributeError if none)."""
+    pkg, interface, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.{interface}"), name)
