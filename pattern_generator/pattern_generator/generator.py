@@ -9,8 +9,8 @@ One call to ``PatternGenerator.generate`` runs, on a uniform sample grid:
      limit h <= sqrt(l0^2 - a^2) (Figure 4); everything blended from the connection state;
   3. leg joints by analytic IK, the multibody ZMP of every link (Eq. 1), and the correction of
      Eqs. 4-6 added to the torso's horizontal path, repeated until the mean and the largest
-     ZMP error are below their tolerances or the iteration cap is reached (the hip-height limit is evaluated again
-     on the torso path of the first correction).
+     ZMP error are below their tolerances or the iteration cap is reached (the hip-height
+     limit is evaluated again on the torso path of the first correction).
 No Python loop runs over samples: every stage works on whole (N, ...) arrays.
 """
 
