@@ -1,10 +1,11 @@
 """ROS messages of the simulator bridge, to and from the backend's arrays (ROS side).
 
-``chunk_arrays`` reads a reference chunk (trajectory_msgs/JointTrajectory); ``state_messages``
-builds a tick's sensor topics from an ``observation.Observation``; ``correction_message`` the
-balancer's correction; ``fall_status``, ``contacts_status`` and ``status`` the /diagnostics
-entries. Every stamp is the tick's simulated time in integer nanoseconds, written exactly.
-Layouts: docs/interfaces.md.
+``chunk_arrays`` reads a reference chunk (trajectory_msgs/JointTrajectory), ``path_samples``
+the balancer's reference (nav_msgs/Path); ``state_messages`` builds a tick's sensor topics from
+an ``observation.Observation``; ``correction_message`` the balancer's correction;
+``fall_status``, ``contacts_status`` (``change_statuses``: those of a tick's changes) and
+``status`` (of a servo_loop.Status) the /diagnostics entries. Every stamp is the tick's
+simulated time in integer nanoseconds, written exactly. Layouts: docs/interfaces.md.
 """
 
 import math
@@ -55,6 +56,14 @@ def chunk_arrays(msg):
     dq = np.array([pt.velocities for pt in pts], dtype=float) if nv == {k} else None
     tfs = np.array([seconds(pt.time_from_start) for pt in pts])
     return seconds(msg.header.stamp), names, tfs, q, dq
+
+
+def path_samples(msg):
+    """(times (M,) [s] of the header stamps, positions (M, 3) [m]) of a nav_msgs/Path."""
+    times = np.array([seconds(p.header.stamp) for p in msg.poses], dtype=float)
+    points = np.array([[p.pose.position.x, p.pose.position.y, p.pose.position.z]
+                       for p in msg.poses], dtype=float).reshape(-1, 3)
+    return times, points
 
 
 def state_messages(obs, ns):
@@ -146,6 +155,13 @@ def contacts_status(name, contacts, time_s):
     return st
 
 
+def change_statuses(node_name, fall, contacts, time_s):
+    """The ``fall`` and ``contacts`` statuses of the changes of a tick (None: unchanged)."""
+    return ([] if fall is None else [fall_status(f"{node_name}: fall", fall, time_s)]) + (
+        [] if contacts is None else [contacts_status(f"{node_name}: contacts", contacts,
+                                                     time_s)])
+
+
 def balancer_values(out, model_error, pushes):
     """The balancer's entries of the status (online_balancer output, or None when off)."""
     if out is None:
@@ -158,3 +174,22 @@ def balancer_values(out, model_error, pushes):
             kv("force_difference_mm", round(1e3 * out.force_difference, 2)),
             kv("model_error", model_error),
             kv("pushes", pushes)]
+
+
+def status(name, s):
+    """The ``name: status`` entry of a servo_loop.Status ``s``."""
+    st = DiagnosticStatus(name=name, hardware_id="h7", level=DiagnosticStatus.OK,
+                          message="waiting for references" if s.waiting else "running")
+    end = s.references_until
+    st.values = [kv("mode", s.mode), kv("sim_time", f"{s.sim_time:.3f}"),
+                 kv("real_time_factor", f"{s.real_time_factor:.3f}"),
+                 kv("tick_cost_ms", f"{1e3 * s.tick_cost:.3f}"),
+                 kv("references_until", "" if end is None else f"{end:.3f}"),
+                 kv("chunks_accepted", s.chunks_accepted),
+                 kv("chunks_rejected", s.chunks_rejected),
+                 kv("payload", s.payload),
+                 kv("sole_feedback_offset_deg",
+                    np.round(np.degrees(s.sole_feedback_offsets), 2).tolist()),
+                 *balancer_values(s.balancer, s.model_error, s.pushes),
+                 kv("fallen", s.fallen)]
+    return st

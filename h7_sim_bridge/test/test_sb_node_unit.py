@@ -44,7 +44,7 @@ def test_parameters_validated(node):
     assert not res[0].successful
     res = n.set_parameters([Parameter("state_rate", value=100.0),
                             Parameter("fall.max_tilt", value=0.5)])
-    assert res[0].successful and n._state_every == 10
+    assert res[0].successful and n.loop.rates.state_every == 10
     assert n._backend.config.fall.max_tilt == 0.5
 
 
