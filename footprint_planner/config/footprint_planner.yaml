@@ -71,3 +71,22 @@ footprint_planner_node:
       # together = zero command (walking: stopping step; standing: nothing).
       deadband_linear: 0.01
       deadband_yaw: 0.02
+
+    tracking:
+      # Following the commanded path (command_track.py): the /cmd_vel sequence integrated at
+      # the rate limits above, from the pose where the walk started, is compared at every plan
+      # with the torso pose the soles give at t2, and the error is closed over tracking_time
+      # [s] (0: the command is a velocity only, as in the paper) ...
+      tracking_time: 2.0
+      # ... by a velocity added to the command of at most these [m/s, rad/s] (a commanded
+      # component keeps its sign; the speed limits above still hold) ...
+      max_speed: 0.05
+      max_yaw_rate: 0.1
+      # ... and an error beyond these [m, rad] (the robot was held still while the command
+      # ran on) is given up, so the robot never runs to catch up.
+      max_error: 0.3
+      max_yaw_error: 0.6
+      # The stopping step lands at most this far [m] / turned this much [rad] from side by
+      # side and parallel, towards where the commanded path comes to rest.
+      max_stop_shift: 0.1
+      max_stop_turn: 0.4

@@ -190,7 +190,8 @@ def command_reference(durations, commands, limits, start=(0.0, 0.0, 0.0), dt=0.0
 
     The reference of "following the command" (issue 17): what a robot that did exactly what
     it was told, within the documented limits, would do. It ignores the step timing (the
-    planner changes velocity once per step), so a real walk lags it by up to a step.
+    planner changes velocity once per step); ``command_track.CommandTrack`` integrates the same
+    path online, and the planner steers the walk back onto it.
 
     Args:
         durations: (N,) [s] >= 0, how long each command holds, one after the other.

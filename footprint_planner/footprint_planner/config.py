@@ -12,6 +12,7 @@ import yaml
 from walking_common.config_files import package_config
 
 from .command import CommandLimits
+from .command_track import TrackingParams
 from .errors import InvalidParameter
 from .limits import StepLimits
 from .timing import GaitTiming
@@ -39,7 +40,7 @@ class PlannerNodeSettings:
 
 #: Parameter groups of footprint_planner_node: prefix -> dataclass ('' = no prefix).
 PLANNER_GROUPS = {"": PlannerNodeSettings, "step_limits": StepLimits, "timing": GaitTiming,
-                  "command": CommandLimits}
+                  "command": CommandLimits, "tracking": TrackingParams}
 
 
 def config_path(name):

@@ -17,7 +17,7 @@ from walking_common.messages import (quaternion_from_yaw, seconds_to_stamp, stam
                                      yaw_from_quaternion)
 from walking_common.node_util import ParameterGroups, run_node
 
-from .command import Command
+from .command import Command, Velocity
 from .config import PLANNER_GROUPS
 from .errors import FootprintPlannerError
 from .footprint import Footprint, FootPose, Stance
@@ -43,7 +43,7 @@ class FootprintPlannerNode(Node):
         groups = self.params.build()
         self.settings = groups[""]
         self.planner = FootprintPlanner(groups["step_limits"], groups["timing"],
-                                        groups["command"])
+                                        groups["command"], tracking=groups["tracking"])
         self.log = ThrottledLogger(self.get_logger(), self.settings.log_throttle)
 
         self._twist = (0.0, 0.0, 0.0)
@@ -63,7 +63,8 @@ class FootprintPlannerNode(Node):
 
     def _apply_parameters(self, groups):
         """A validated parameter change (raises InvalidParameter to refuse it)."""
-        self.planner.reconfigure(groups["step_limits"], groups["timing"], groups["command"])
+        self.planner.reconfigure(groups["step_limits"], groups["timing"], groups["command"],
+                                 groups["tracking"])
         self.settings = groups[""]
         self.log.throttle.period = self.settings.log_throttle
 
@@ -75,6 +76,9 @@ class FootprintPlannerNode(Node):
     def _on_cmd_vel(self, msg):
         self._twist = (msg.linear.x, msg.linear.y, msg.angular.z)
         self._twist_time = self._now()
+        # The commanded path, integrated as the commands come (the dead-man ends each one).
+        self.planner.track.command(self._twist_time, Velocity(*self._twist),
+                                   self._twist_time + self.settings.cmd_timeout)
 
     def _on_step_cycle(self, msg):
         self._step_cycle = msg.data

@@ -32,6 +32,7 @@ import numpy as np
 
 from .command import (CommandConditioner, CommandLimits, is_zero, sanitize_step_cycle,
                       sanitize_velocity)
+from .command_track import CommandTrack, TrackingParams, corrected, torso_pose
 from .errors import InvalidStance
 from .footprint import Footprint, Plan, Stance, other_side, side_sign
 from .geometry import FootGeometry, compose, relative, wrap_angle
@@ -51,20 +52,26 @@ FINAL_TOLERANCE = 1e-7
 class FootprintPlanner:
     """Plans footprints; keeps the command state (velocity ramp, step cycle) between plans."""
 
-    def __init__(self, step_limits=None, timing=None, command_limits=None, geometry=None):
+    def __init__(self, step_limits=None, timing=None, command_limits=None, geometry=None,
+                 tracking=None):
         self.step_limits = step_limits or StepLimits()
         self.timing = timing or GaitTiming()
         self.command_limits = command_limits or CommandLimits()
         self.geometry = geometry or FootGeometry.from_h7()
         validate_limits(self.step_limits, self.geometry)
         self.conditioner = CommandConditioner(self.command_limits)
+        # Following the commanded path (command_track); None: the command as a velocity only.
+        self.track = CommandTrack(self.command_limits,
+                                  tracking or TrackingParams(tracking_time=0.0))
         self._step_cycle = self.timing.default_step_cycle
 
-    def reconfigure(self, step_limits, timing, command_limits):
+    def reconfigure(self, step_limits, timing, command_limits, tracking=None):
         """New limits (validated first; raises InvalidParameter), keeping the command state."""
         validate_limits(step_limits, self.geometry)
         self.step_limits, self.timing, self.command_limits = step_limits, timing, command_limits
-        self.conditioner.limits = command_limits
+        self.conditioner.limits = self.track.limits = command_limits
+        if tracking is not None:
+            self.track.params = tracking
         self._step_cycle = min(max(self._step_cycle, timing.min_step_cycle),
                                timing.max_step_cycle)
 
@@ -101,6 +108,26 @@ class FootprintPlanner:
     def stop_step(self, side):
         """The stopping landing relative to the support foot: side by side, parallel."""
         return np.array([0.0, side_sign(side) * self.geometry.neutral_width, 0.0])
+
+    def _stop_toward_rest(self, stance):
+        """The stopping landing relative to the support foot: side by side and parallel, moved
+        so that the feet's mid-point and mean yaw go towards where the commanded path comes to
+        rest (command_track), by at most max_stop_shift / max_stop_turn."""
+        side = stance.swing_side
+        nominal = self.stop_step(side)
+        p = self.track.params
+        rest = self.track.rest_pose() if p.enabled else None
+        if rest is None:
+            return nominal
+        support = np.array(stance.support.as_tuple())
+        landing = np.array([2.0 * rest[0] - support[0], 2.0 * rest[1] - support[1],
+                            support[2] + 2.0 * float(wrap_angle(rest[2] - support[2]))])
+        shift = relative(support, landing) - nominal
+        dist = math.hypot(shift[0], shift[1])
+        if dist > p.max_stop_shift:
+            shift[:2] *= p.max_stop_shift / dist
+        shift[2] = min(max(shift[2], -p.max_stop_turn), p.max_stop_turn)
+        return nominal + shift
 
     def _limit(self, rel, side):
         return clamp_landing(rel[None, :], side_sign(side), self.step_limits, self.geometry)[0]
@@ -156,13 +183,17 @@ class FootprintPlanner:
         if is_zero(velocity):
             self.conditioner.reset()
             if standing:
+                self.track.reset()
                 return Plan((), tuple(warnings), (), (), cycle, {"kind": "none"})
-            return self._assemble(stance, [], [self.stop_step(stance.swing_side)], [stop],
+            return self._assemble(stance, [], [self._stop_toward_rest(stance)], [stop],
                                   warnings, cycle, {"kind": "stop"})
+        correction = self.track.correction(t2, torso_pose(stance.left.as_tuple(),
+                                                          stance.right.as_tuple()))
+        velocity = corrected(velocity, correction, self.command_limits)
         velocities = self.conditioner.step_velocities(t2, velocity, [cycle, cycle])
         previous = self._usable_previous(previous_first_landing, stance, standing, warnings)
         return self._assemble(stance, velocities, None, [cycle, cycle, stop], warnings, cycle,
-                              {"kind": "walk"}, previous)
+                              {"kind": "walk", "tracking": correction.as_tuple()}, previous)
 
     def _usable_previous(self, previous, stance, standing, warnings):
         if previous is None or standing:
@@ -187,7 +218,9 @@ class FootprintPlanner:
         if fixed_rel is not None:
             steps = [None] * len(fixed_rel)
         for k, velocity in enumerate(steps):
-            if velocity is None:
+            if fixed_rel is not None:
+                rel = self._limit(fixed_rel[k], side)
+            elif velocity is None:
                 rel = self._limit(self.stop_step(side), side)
             else:
                 rel = self.nominal_step(velocity, side, cycle)
