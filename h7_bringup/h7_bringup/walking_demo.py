@@ -782,6 +782,17 @@ def sim_param(text):
     return name.strip(), yaml.safe_load(value)
 
 
+def node_param(text):
+    """(node, name, value) of a ``NODE:NAME=VALUE`` command-line override (a node of
+    WALKING_NODES; the value read as sim_param reads it)."""
+    node, sep, rest = text.partition(":")
+    names = [s.name for s in WALKING_NODES]
+    if not sep or node.strip() not in names:
+        raise argparse.ArgumentTypeError(
+            f"expected NODE:NAME=VALUE with NODE one of {', '.join(names)}, got {text!r}")
+    return (node.strip(),) + sim_param(rest)
+
+
 def sim_params(feedback="sole", model_error="none", seed=0):
     """extra_params for run(): the robot-side ``feedback`` (FEEDBACK) and the simulator's
     model error preset (h7_sim_bridge.model_error.PRESETS) with its seed. The balancer is told
@@ -878,6 +889,8 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         summary = summarize(mon, wall, sim, g.sole_length, g.sole_width)
         summary["scenario"] = [s.__dict__ for s in scenario]
         summary["sim_bridge_params"] = dict((extra_params or {}).get("h7_sim_bridge", {}))
+        summary["node_params"] = {n: dict(p) for n, p in (extra_params or {}).items()
+                                  if n != "h7_sim_bridge" and p}
         summary["nodes_alive_at_end"] = group.alive()
     finally:
         progress.close()
@@ -928,6 +941,9 @@ def main(argv=None):
     parser.add_argument("--sim-param", action="append", default=[], type=sim_param,
                         metavar="NAME=VALUE", help="set an h7_sim_bridge parameter (repeat), "
                         "e.g. balancer.damping_gain=0.005")
+    parser.add_argument("--param", action="append", default=[], type=node_param,
+                        metavar="NODE:NAME=VALUE", help="set any walking node's parameter "
+                        "(repeat), e.g. footprint_planner:tracking.tracking_time=1.0")
     parser.add_argument("--live", nargs="?", type=int, const=8765, default=None,
                         metavar="PORT", help="serve the run to Foxglove on ws://127.0.0.1:PORT "
                         "(default 8765)")
@@ -945,6 +961,8 @@ def main(argv=None):
             args.variant, scenario)
     params = sim_params(args.feedback, args.model_error, args.model_error_seed)
     params["h7_sim_bridge"].update(dict(args.sim_param))
+    for node, name, value in args.param:
+        params.setdefault(node, {})[name] = value
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
                   modules=modules, video=args.video, live_port=args.live, view=args.view,
                   extra_params=params)

@@ -32,3 +32,19 @@ def test_the_cli_reports_bad_commands_without_starting_anything(capsys):
         main(["--commands", "5:0.1,zero,0", "--no-record"])
     assert exc.value.code == 2
     assert "item 1" in capsys.readouterr().err
+
+
+def test_node_parameters_are_read_per_node():
+    from h7_bringup.walking_demo import node_param
+    assert node_param("footprint_planner:tracking.tracking_time=1.5") == (
+        "footprint_planner", "tracking.tracking_time", 1.5)
+    assert node_param("h7_sim_bridge:gui=true") == ("h7_sim_bridge", "gui", True)
+
+
+@pytest.mark.parametrize("text", ["tracking.tracking_time=1", "nobody:x=1",
+                                  "footprint_planner:=1", "footprint_planner:x"])
+def test_the_cli_refuses_a_parameter_without_a_known_node(capsys, text):
+    with pytest.raises(SystemExit) as exc:
+        main(["--param", text, "--no-record"])
+    assert exc.value.code == 2
+    assert "NAME=VALUE" in capsys.readouterr().err
