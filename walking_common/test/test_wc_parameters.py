@@ -127,6 +127,16 @@ def test_parameter_groups_on_a_node():
         assert node.get_parameter("tick").value == 0.001 and len(applied) == 1
         # unchanged read-only values pass
         assert node.set_parameters([Parameter("tick", value=0.001)])[0].successful
+        # a float parameter takes an integer as that float; another type is refused by name
+        assert node.set_parameters([Parameter("gains.gain", value=1)])[0].successful
+        assert applied[-1]["gains"].gain == 1.0 and isinstance(applied[-1]["gains"].gain, float)
+        result = node.set_parameters([Parameter("gains.gain", value="high")])[0]
+        assert not result.successful and "gains.gain" in result.reason, result.reason
+        node.destroy_node()
+        node = Node("parameter_groups_int_override", context=ctx,
+                    parameter_overrides=[Parameter("gains.gain", value=1)])
+        params = ParameterGroups(node, {"gains": Gains, "": Flat}, apply)
+        assert params.build()["gains"].gain == 1.0
         node.destroy_node()
     finally:
         rclpy.try_shutdown(context=ctx)

@@ -78,7 +78,7 @@ class ParameterGroups:
     """
 
     def __init__(self, node, groups, apply, *, read_only=(), errors=()):
-        from rcl_interfaces.msg import SetParametersResult
+        from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 
         from . import parameters
 
@@ -91,8 +91,15 @@ class ParameterGroups:
         defaults = parameters.declarations(groups)
         self.names = list(defaults)
         self.read_only = frozenset(self.names if apply is None else read_only)
+        # A float parameter takes an integer too (``tracking_time: 2`` in a params file or on
+        # the command line): rclpy's static typing would refuse it at declaration and end the
+        # node; build() converts it and refuses any other type with the parameter's name.
+        floats = ParameterDescriptor(dynamic_typing=True)
         for name, default in defaults.items():
-            node.declare_parameter(name, default)
+            if isinstance(default, float):
+                node.declare_parameter(name, default, floats)
+            else:
+                node.declare_parameter(name, default)
         node.add_on_set_parameters_callback(self._on_set)
 
     def values(self, changes=()):
