@@ -82,6 +82,11 @@ footprint_planner_node:
       # component keeps its sign; the speed limits above still hold) ...
       max_speed: 0.05
       max_yaw_rate: 0.1
+      # ... bounds that grow from zero over start_time [s] after the walk's path starts: a
+      # walk from standing lags its path by the first step, and closing that at once would
+      # jump the velocity between the first two connected trajectories (generator ZMP
+      # accuracy) ...
+      start_time: 4.0
       # ... and an error beyond these [m, rad] (the robot was held still while the command
       # ran on) is given up, so the robot never runs to catch up.
       max_error: 0.3

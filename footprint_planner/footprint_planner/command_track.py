@@ -52,6 +52,11 @@ class TrackingParams:
     tracking_time [s]: the pose error is closed over this time; 0 turns the tracking off (the
         command is a velocity only, as in the paper).
     max_speed [m/s], max_yaw_rate [rad/s]: bounds of the correction added to the command.
+    start_time [s]: those bounds grow from zero over this time after the path starts. A walk
+        from standing lags its path by the first step (the COM first moves away from the
+        stance), and closing that at once would change the velocity between the first two
+        connected trajectories by the whole bound, which costs the generator ZMP accuracy;
+        later corrections follow the walk as it goes.
     max_error [m], max_yaw_error [rad]: the largest error kept; beyond it the reference is
         moved towards the robot.
     max_stop_shift [m], max_stop_turn [rad]: the stopping step lands this far at most from
@@ -61,6 +66,7 @@ class TrackingParams:
     tracking_time: float = 2.0
     max_speed: float = 0.05
     max_yaw_rate: float = 0.1
+    start_time: float = 4.0
     max_error: float = 0.3
     max_yaw_error: float = 0.6
     max_stop_shift: float = 0.1
@@ -100,6 +106,7 @@ class CommandTrack:
         self._target, self._until = ZERO, -math.inf
         self._history = collections.deque()   # (t, pose (3,)) local, every step
         self.anchor = None               # odom pose of the local frame's origin, or None
+        self._start = None               # time the path started [s]
 
     @property
     def active(self):
@@ -114,7 +121,7 @@ class CommandTrack:
         if self._t is None:
             if is_zero(v):
                 return
-            self._t = float(t)
+            self._t = self._start = float(t)
             self._history.append((self._t, self._pose.copy()))
         else:
             self._advance(t)
@@ -199,11 +206,15 @@ class CommandTrack:
             kept = compose(torso, np.array([err[0] * scale, err[1] * scale, yaw]))
             self.anchor = compose(kept, _inverse(local))
             err = np.array([err[0] * scale, err[1] * scale, yaw])
+        # the bounds, grown over start_time after the path started
+        grown = min(1.0, (t - self._start) / p.start_time) if p.start_time > 0.0 else 1.0
+        grown = max(grown, 0.0)
+        max_speed, max_yaw_rate = p.max_speed * grown, p.max_yaw_rate * grown
         v = err[:2] / p.tracking_time
         speed = math.hypot(*v)
-        if speed > p.max_speed:
-            v = v * (p.max_speed / speed)
-        w = min(max(err[2] / p.tracking_time, -p.max_yaw_rate), p.max_yaw_rate)
+        if speed > max_speed:
+            v = v * (max_speed / speed)
+        w = min(max(err[2] / p.tracking_time, -max_yaw_rate), max_yaw_rate)
         return Velocity(float(v[0]), float(v[1]), float(w))
 
 

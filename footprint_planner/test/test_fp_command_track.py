@@ -54,19 +54,37 @@ def test_a_zero_command_while_idle_starts_nothing():
 
 
 def test_the_correction_closes_the_error_over_tracking_time_within_its_bounds():
+    params = TrackingParams(start_time=0.0)                 # the soft start: below
+    start = np.array([1.0, 2.0, math.pi / 2])               # the robot faces +y in odom
+
+    def track():
+        track = CommandTrack(LIMITS, params)
+        track.command(0.0, Velocity(0.1, 0.0, 0.0), valid_until=math.inf)
+        assert track.correction(0.0, start) == ZERO         # placed where the robot stands
+        return track
+
+    ref = track().local_pose_at(3.0)                        # 0.255 m ahead in its frame
+    behind = start + np.array([0.0, ref[0] - 0.06, 0.0])    # 6 cm short of it, along +y
+    v = track().correction(3.0, behind)
+    assert v.vx == pytest.approx(0.06 / params.tracking_time) and abs(v.vy) < 1e-9
+    far = start + np.array([0.0, ref[0] - 0.15, 0.02])      # 15 cm short, turned 0.02 rad
+    v = track().correction(3.0, far)
+    assert math.hypot(v.vx, v.vy) == pytest.approx(params.max_speed)
+    assert v.yaw_rate == pytest.approx(-0.02 / params.tracking_time, abs=1e-6)
+
+
+def test_the_bounds_grow_over_start_time_after_the_path_starts():
     params = TrackingParams()
     track = CommandTrack(LIMITS, params)
     track.command(0.0, Velocity(0.1, 0.0, 0.0), valid_until=math.inf)
-    start = np.array([1.0, 2.0, math.pi / 2])               # the robot faces +y in odom
-    assert track.correction(0.0, start) == ZERO             # placed where the robot stands
-    ref = track.local_pose_at(3.0)                          # 0.255 m ahead in its frame
-    behind = start + np.array([0.0, ref[0] - 0.06, 0.0])    # 6 cm short of it, along +y
-    v = track.correction(3.0, behind)
-    assert v.vx == pytest.approx(0.06 / params.tracking_time) and abs(v.vy) < 1e-9
-    far = start + np.array([0.0, ref[0] - 0.15, 0.02])      # 15 cm short, turned 0.02 rad
-    v = track.correction(3.0, far)
-    assert math.hypot(v.vx, v.vy) == pytest.approx(params.max_speed)
-    assert v.yaw_rate == pytest.approx(-0.02 / params.tracking_time, abs=1e-6)
+    assert track.correction(0.0, np.zeros(3)) == ZERO
+    # 0.2 m behind and turned 0.3 rad: the full correction would be 0.05 m/s and 0.1 rad/s
+    for t in (1.0, 0.25 * params.start_time, params.start_time, 2 * params.start_time):
+        grown = min(1.0, t / params.start_time)
+        v = track.correction(t, np.array([track.local_pose_at(t)[0] - 0.2, 0.0, -0.3]))
+        assert math.hypot(v.vx, v.vy) == pytest.approx(params.max_speed * grown)
+        assert v.vx > 0.0
+        assert v.yaw_rate == pytest.approx(params.max_yaw_rate * grown)
 
 
 def test_an_error_beyond_the_bound_is_given_up_so_a_held_robot_does_not_run():
