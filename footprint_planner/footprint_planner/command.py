@@ -87,6 +87,13 @@ def _as_float(value):
         return float("nan")
 
 
+def clamp_velocity(vx, vy, yaw_rate, limits):
+    """(vx, vy, yaw_rate) within the speed limits of ``limits`` (CommandLimits) [m/s, rad/s]."""
+    return (min(max(vx, -limits.max_backward_speed), limits.max_forward_speed),
+            min(max(vy, -limits.max_sideward_speed), limits.max_sideward_speed),
+            min(max(yaw_rate, -limits.max_yaw_rate), limits.max_yaw_rate))
+
+
 def sanitize_velocity(vx, vy, yaw_rate, limits):
     """(Velocity, warnings): the command after the rules of the module docstring."""
     given = (vx, vy, yaw_rate)
@@ -99,11 +106,7 @@ def sanitize_velocity(vx, vy, yaw_rate, limits):
         return ZERO, [f"absurd velocity command {raw!r} rejected (beyond reject_speed="
                       f"{limits.reject_speed} m/s / reject_yaw_rate={limits.reject_yaw_rate}"
                       " rad/s): zero command"]
-    clamped = (
-        min(max(vx, -limits.max_backward_speed), limits.max_forward_speed),
-        min(max(vy, -limits.max_sideward_speed), limits.max_sideward_speed),
-        min(max(wz, -limits.max_yaw_rate), limits.max_yaw_rate),
-    )
+    clamped = clamp_velocity(vx, vy, wz, limits)
     if clamped != (vx, vy, wz):
         warnings.append(f"velocity command {raw!r} clamped to {clamped!r}")
     vx, vy, wz = clamped
@@ -183,6 +186,15 @@ class CommandConditioner:
 
 
 
+def integrate(x, y, yaw, velocity, dt):
+    """The torso pose (x, y [m], yaw [rad], odom) after ``dt`` [s] at ``velocity`` (Velocity,
+    torso frame), rotated at the step's mid yaw (the midpoint rule)."""
+    mid = yaw + 0.5 * velocity.yaw_rate * dt
+    return (x + (math.cos(mid) * velocity.vx - math.sin(mid) * velocity.vy) * dt,
+            y + (math.sin(mid) * velocity.vx + math.cos(mid) * velocity.vy) * dt,
+            yaw + velocity.yaw_rate * dt)
+
+
 def command_reference(durations, commands, limits, start=(0.0, 0.0, 0.0), dt=0.01):
     """Where the commanded torso motion goes: the command sequence sanitised as the planner
     does (speed limits, dead band; ``sanitize_velocity``), rate-limited at
@@ -223,10 +235,7 @@ def command_reference(durations, commands, limits, start=(0.0, 0.0, 0.0), dt=0.0
         if i >= steps and v == ZERO:
             break
         v = ramp(v, targets[k], dt, limits)
-        mid = yaw + 0.5 * v.yaw_rate * dt
-        x += (math.cos(mid) * v.vx - math.sin(mid) * v.vy) * dt
-        y += (math.sin(mid) * v.vx + math.cos(mid) * v.vy) * dt
-        yaw += v.yaw_rate * dt
+        x, y, yaw = integrate(x, y, yaw, v, dt)
         t = (i + 1) * dt
         out.append((t, x, y, yaw))
     return np.array(out)

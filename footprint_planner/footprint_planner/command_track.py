@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .command import ZERO, Velocity, is_zero, ramp, sanitize_velocity
+from .command import ZERO, Velocity, clamp_velocity, integrate, is_zero, ramp, sanitize_velocity
 from .errors import InvalidParameter
 from .geometry import compose, relative
 
@@ -142,11 +142,7 @@ class CommandTrack:
             dt = self._until - t               # the dead-man trips inside this step
         target = self._target if t < self._until - 1e-12 else ZERO
         v = ramp(v, target, dt, self.limits)
-        x, y, yaw = pose
-        mid = yaw + 0.5 * v.yaw_rate * dt
-        return (t + dt, np.array([x + (math.cos(mid) * v.vx - math.sin(mid) * v.vy) * dt,
-                                  y + (math.sin(mid) * v.vx + math.cos(mid) * v.vy) * dt,
-                                  yaw + v.yaw_rate * dt]), v)
+        return t + dt, np.array(integrate(*pose, v, dt)), v
 
     def _predict(self, t):
         """The reference at a ``t`` [s] after the last command's time, the last command
@@ -204,7 +200,7 @@ class CommandTrack:
             # Give up the error beyond the bounds: move the origin so that the reference lies
             # at the bounded error from the robot.
             kept = compose(torso, np.array([err[0] * scale, err[1] * scale, yaw]))
-            self.anchor = compose(kept, _inverse(local))
+            self.anchor = compose(kept, relative(local, np.zeros(3)))   # kept = anchor o local
             err = np.array([err[0] * scale, err[1] * scale, yaw])
         # the bounds, grown over start_time after the path started
         grown = min(1.0, (t - self._start) / p.start_time) if p.start_time > 0.0 else 1.0
@@ -230,16 +226,6 @@ def corrected(command, correction, limits):
             return min(total, 0.0)
         return total
 
-    vx = add(command.vx, correction.vx)
-    vy = add(command.vy, correction.vy)
-    wz = add(command.yaw_rate, correction.yaw_rate)
-    return Velocity(min(max(vx, -limits.max_backward_speed), limits.max_forward_speed),
-                    min(max(vy, -limits.max_sideward_speed), limits.max_sideward_speed),
-                    min(max(wz, -limits.max_yaw_rate), limits.max_yaw_rate))
-
-
-def _inverse(pose):
-    """The planar pose that composes with ``pose`` to the identity."""
-    x, y, yaw = pose
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([-(c * x + s * y), s * x - c * y, -yaw])
+    return Velocity(*clamp_velocity(add(command.vx, correction.vx),
+                                    add(command.vy, correction.vy),
+                                    add(command.yaw_rate, correction.yaw_rate), limits))
