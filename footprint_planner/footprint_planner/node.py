@@ -48,6 +48,7 @@ class FootprintPlannerNode(Node):
 
         self._twist = (0.0, 0.0, 0.0)
         self._twist_time = None          # sim time [s] of the last /cmd_vel
+        self._unstamped_twist = None     # a /cmd_vel that came before the first /clock
         self._step_cycle = None          # last /walking/step_cycle (sanitised by the core)
         self._dead = True                # dead-man tripped (reported on change only)
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd_vel,
@@ -74,11 +75,19 @@ class FootprintPlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _on_cmd_vel(self, msg):
-        self._twist = (msg.linear.x, msg.linear.y, msg.angular.z)
-        self._twist_time = self._now()
+        twist = (msg.linear.x, msg.linear.y, msg.angular.z)
+        now = self._now()
+        if now <= 0.0:
+            # Sim time has not started (no /clock yet): the command has no time to age from,
+            # so it counts as received when the clock starts rather than as long dead.
+            self._unstamped_twist = twist
+            return
+        self._take_twist(twist, now)
+
+    def _take_twist(self, twist, now):
+        self._twist, self._twist_time = twist, now
         # The commanded path, integrated as the commands come (the dead-man ends each one).
-        self.planner.track.command(self._twist_time, Velocity(*self._twist),
-                                   self._twist_time + self.settings.cmd_timeout)
+        self.planner.track.command(now, Velocity(*twist), now + self.settings.cmd_timeout)
 
     def _on_step_cycle(self, msg):
         self._step_cycle = msg.data
@@ -86,6 +95,9 @@ class FootprintPlannerNode(Node):
     def _command(self):
         """The command in force: the last /cmd_vel unless older than cmd_timeout (dead-man)."""
         now = self._now()
+        if self._unstamped_twist is not None and now > 0.0:
+            self._take_twist(self._unstamped_twist, now)
+            self._unstamped_twist = None
         if self._twist_time is not None and now < self._twist_time:
             self._twist_time = now       # sim time went back (reset): count it as fresh
         age = math.inf if self._twist_time is None else now - self._twist_time

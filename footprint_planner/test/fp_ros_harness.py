@@ -70,13 +70,15 @@ class Harness:
             self.publish_clock()
             self.executor.spin_once(timeout_sec=0.002)
 
-    def spin_until(self, predicate, timeout=WAIT_S):
-        """Spin (publishing /clock without advancing it) until predicate() is true."""
+    def spin_until(self, predicate, timeout=WAIT_S, clock=True):
+        """Spin (publishing /clock without advancing it, unless not ``clock``) until
+        predicate() is true."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             if predicate():
                 return True
-            self.publish_clock()
+            if clock:
+                self.publish_clock()
             self.executor.spin_once(timeout_sec=0.01)
         return predicate()
 

@@ -20,20 +20,27 @@ DOMAIN = private_domain()
 SETTLE_S = 0.3
 
 
+def connect(h, clock=True):
+    """Our endpoints to the node's, waited for on both sides of every topic."""
+    h.replies = []
+    h.node.create_subscription(Path, "/walking/footprints", h.replies.append, 10)
+    h.cmd = h.node.create_publisher(Twist, "/cmd_vel", 10)
+    h.cycle = h.node.create_publisher(Float64, "/walking/step_cycle", 10)
+    h.req = h.node.create_publisher(Path, "/walking/plan_request", 10)
+    assert h.spin_until(lambda: h.req.get_subscription_count() > 0
+                        and h.cmd.get_subscription_count() > 0
+                        and h.cycle.get_subscription_count() > 0
+                        and h.clock_pub.get_subscription_count() > 0
+                        and h.node.count_publishers("/walking/footprints") > 0,
+                        clock=clock), "node not discovered"
+
+
 @pytest.fixture(scope="module")
 def system():
     proc = start_process("footprint_planner.node", DOMAIN)
     h = Harness(DOMAIN)
     try:
-        h.replies = []
-        h.node.create_subscription(Path, "/walking/footprints", h.replies.append, 10)
-        h.cmd = h.node.create_publisher(Twist, "/cmd_vel", 10)
-        h.cycle = h.node.create_publisher(Float64, "/walking/step_cycle", 10)
-        h.req = h.node.create_publisher(Path, "/walking/plan_request", 10)
-        assert h.spin_until(lambda: h.req.get_subscription_count() > 0
-                            and h.cmd.get_subscription_count() > 0
-                            and h.cycle.get_subscription_count() > 0
-                            and h.clock_pub.get_subscription_count() > 0), "node not discovered"
+        connect(h)
         h.advance(0.3)
         h.proc = proc
         yield h
@@ -104,6 +111,26 @@ def assert_walking_plan(t2, reply, swing):
     rx, ry, ryaw = to_frame(fps[1][1:4], fps[2][1:4])
     assert (rx, abs(ry), ryaw) == pytest.approx((0.0, W0, 0.0), abs=1e-6)
     return fps
+
+
+def test_fp_node_takes_a_command_sent_before_the_first_clock():
+    """A /cmd_vel that arrives before any /clock (a loaded machine, a late clock) is followed:
+    it counts from when sim time starts, not as a command 100 s old."""
+    proc = start_process("footprint_planner.node", DOMAIN)
+    h = Harness(DOMAIN)
+    try:
+        connect(h, clock=False)
+        h.cycle.publish(Float64(data=1.0))
+        h.cmd.publish(twist(0.2))
+        h.spin_until(lambda: False, timeout=SETTLE_S, clock=False)
+        h.advance(0.3)
+        t2, reply = request(h, "walking", swing="r")
+        assert_walking_plan(t2, reply, "r")           # a walk, not the dead-man's stopping step
+    finally:
+        h.close()
+        code, out = stop_process(proc)
+    assert code == 0, out
+    assert "/cmd_vel received: following it" in out
 
 
 def test_fp_node_plans_three_steps_right_side_first(system):
