@@ -43,6 +43,7 @@ from std_msgs.msg import String
 
 from h7_bringup.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from h7_bringup.progress import ProgressLine
+from h7_bringup.start_gate import start_simulation
 from h7_bringup.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_param,
                                         sim_params, summarize)
 
@@ -172,6 +173,8 @@ class System:
         self.specs = {}
         for s in WALKING_NODES:
             params = dict((extra_params or {}).get(s.name, {}))
+            if s.name == "h7_sim_bridge":
+                params.setdefault("start_paused", True)   # started once every node is up
             self.specs[s.name] = NodeSpec(s.name, s.module, s.package, s.config, params)
         self.bag = os.path.join(out_dir, "walk.mcap")
         if record:
@@ -204,7 +207,10 @@ class System:
         self.log(f"soak: {name} killed ({sig.name}) at script time {self.script_time:.2f} s")
 
     def restart(self, name):
-        self.group.start(self.specs[name])
+        spec = self.specs[name]
+        if name == "h7_sim_bridge":           # nobody would unpause it again
+            spec = dataclasses.replace(spec, params=dict(spec.params, start_paused=False))
+        self.group.start(spec)
         self.expected_down.discard(name)
         self.log(f"soak: {name} restarted at script time {self.script_time:.2f} s")
 
@@ -230,6 +236,7 @@ class System:
                 self._where.enter_context(self.hosts.inside("robot"))
             rclpy.init()
             self.mon = SoakMonitor(self.scenario, teleop=self.hosts is None)
+            start_simulation(self.mon, len(self.specs), log=self.log)
         except BaseException:
             self._where.close()
             self.group.stop()

@@ -24,6 +24,7 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <!-- launch/walking.launch.py, on full installs (not on PyPI) -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

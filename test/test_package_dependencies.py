@@ -37,7 +37,8 @@ IMPORT_KEYS = {
 }
 ROS_PACKAGES = {"rclpy", "builtin_interfaces", "rcl_interfaces", "ament_index_python",
                 "rosgraph_msgs", "std_msgs", "geometry_msgs", "sensor_msgs", "nav_msgs",
-                "trajectory_msgs", "diagnostic_msgs", "visualization_msgs", "tf2_msgs"}
+                "trajectory_msgs", "diagnostic_msgs", "visualization_msgs", "tf2_msgs",
+                "std_srvs"}
 ROSDEP_FILE = os.path.join(ROOT, "rosdep", "h7_walking.yaml")
 #: ``*-pip`` keys that ros/rosdistro's python.yaml has already.
 UPSTREAM_PIP_KEYS = {"python3-pybullet-pip"}

@@ -86,6 +86,7 @@ class FootprintPlannerNode(Node):
 
     def _take_twist(self, twist, now):
         self._twist, self._twist_time = twist, now
+        self._unstamped_twist = None     # a stamped command supersedes an unstamped one
         # The commanded path, integrated as the commands come (the dead-man ends each one).
         self.planner.track.command(now, Velocity(*twist), now + self.settings.cmd_timeout)
 
@@ -97,7 +98,6 @@ class FootprintPlannerNode(Node):
         now = self._now()
         if self._unstamped_twist is not None and now > 0.0:
             self._take_twist(self._unstamped_twist, now)
-            self._unstamped_twist = None
         if self._twist_time is not None and now < self._twist_time:
             self._twist_time = now       # sim time went back (reset): count it as fresh
         age = math.inf if self._twist_time is None else now - self._twist_time

@@ -52,6 +52,7 @@ from walking_common.messages import yaw_from_quaternion
 from . import upper_body_report as ubr
 from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
+from .start_gate import start_simulation
 
 #: Standing height drop that counts as a fall [m]: the simulator's definition
 #: (h7_sim_bridge.fall.FallThresholds), applied again to the whole /odom record. Its tilt
@@ -848,8 +849,10 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
     specs = []
     for s in WALKING_NODES:
         params = dict((extra_params or {}).get(s.name, {}))
-        if s.name == "h7_sim_bridge" and gui:
-            params["gui"] = True
+        if s.name == "h7_sim_bridge":
+            params.setdefault("start_paused", True)   # started once every node is up
+            if gui:
+                params["gui"] = True
         module = (modules or {}).get(s.name, s.module)
         specs.append(NodeSpec(s.name, module, s.package, s.config, params))
     bag = os.path.join(out_dir, "walk.mcap")
@@ -869,6 +872,9 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         group.start_all()
         log(f"demo: {len(specs)} nodes on ROS_DOMAIN_ID={domain}, {duration:.0f} s of "
             f"simulated walking")
+        waited = start_simulation(mon, len(specs), log=log)
+        if waited is not None:
+            log(f"demo: every node up after {waited:.1f} s: simulation started")
         deadline = wall0 + 60.0 + timeout_factor * duration
         while time.monotonic() < deadline:
             rclpy.spin_once(mon, timeout_sec=0.05)

@@ -138,7 +138,9 @@ class BridgeSettings:
     correction topic; ``real_time_factor`` (realtime mode); ``wait_timeout`` [s, wall] of one
     wait for a reference in lockstep; ``spin_every_ticks`` [ticks] between executor spins;
     ``max_reference_lead`` [s] of buffered references; ``command_topic``;
-    ``external_wrench_duration`` [s] of a push; ``balancer_reference_max_gap`` [s].
+    ``external_wrench_duration`` [s] of a push; ``balancer_reference_max_gap`` [s];
+    ``start_paused``: hold tick 0 until /sim/unpause (a launcher starts the clock once every
+    node is up), publishing /clock and the state every ``paused_state_period`` [s, wall].
     """
 
     mode: str = "lockstep"
@@ -156,12 +158,14 @@ class BridgeSettings:
     external_wrench_duration: float = SimConfig.push_duration
     balancer_rate: float = 100.0
     balancer_reference_max_gap: float = 0.05
+    start_paused: bool = False
+    paused_state_period: float = 0.1
 
     def validate(self):
         if self.mode not in ("lockstep", "realtime"):
             raise InvalidConfig(f"mode must be lockstep or realtime, got {self.mode!r}")
         for name in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
-                     "wait_timeout", "balancer_rate"):
+                     "wait_timeout", "balancer_rate", "paused_state_period"):
             _positive(name, getattr(self, name))
         if self.spin_every_ticks < 1:
             raise InvalidConfig(f"spin_every_ticks must be >= 1, got {self.spin_every_ticks}")
@@ -207,7 +211,7 @@ START_ONLY_GROUPS = ("contact", "payload", "sole_feedback", "balancer", "model_e
                      "model_error")
 #: The bridge's own parameters fixed at start.
 START_ONLY = ("mode", "gui", "timestep", "solver_iterations", "max_reference_lead",
-              "command_topic")
+              "command_topic", "start_paused")
 
 
 def start_only_parameters(groups):

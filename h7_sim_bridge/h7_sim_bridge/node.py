@@ -16,6 +16,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
+from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 from walking_common.node_util import ParameterGroups, run_node
 
@@ -61,6 +62,7 @@ class SimBridgeNode(Node):
         self.create_subscription(Path, "/balancer/reference", self._on_balancer_reference, 50)
         self.create_subscription(WrenchStamped, "/sim/external_wrench", self._on_wrench, 10)
         self._pub_correction = self.create_publisher(JointState, "/balancer/correction", 10)
+        self.create_service(Trigger, "/sim/unpause", self._on_unpause)
         self._leg_columns = [hd.JOINT_NAMES.index(n) for n in hd.LEFT_LEG + hd.RIGHT_LEG]
         self._stop = False
         self.loop = ServoLoop(backend, st, time.perf_counter())
@@ -68,7 +70,8 @@ class SimBridgeNode(Node):
         self.get_logger().info(
             f"H7 simulation ready: mode {st.mode}, dt {self._dt} s, clock every "
             f"{r.clock_every} ticks, state every {r.state_every} ticks, standing height "
-            f"{backend.standing_height:.4f} m")
+            f"{backend.standing_height:.4f} m" + (", paused until /sim/unpause"
+                                                   if self.loop.paused else ""))
 
     # The loop's parts that tests and bench/sim_rtf.py reach through the node.
     _backend = property(lambda self: self.loop.backend)
@@ -103,6 +106,12 @@ class SimBridgeNode(Node):
             log.warning(f"{self._command_topic}: gap of {r.gap_ticks} ticks before "
                         f"{r.first_tick * dt:.3f} s filled by holding",
                         throttle_duration_sec=LOG_THROTTLE_S)
+
+    def _on_unpause(self, request, response):
+        response.success, response.message = True, (
+            "started" if self.loop.unpause(time.perf_counter()) else "already running")
+        self.get_logger().info(f"/sim/unpause: {response.message} at {self._backend.time} s")
+        return response
 
     def _on_payload(self, msg):
         link = msg.header.frame_id
@@ -141,13 +150,6 @@ class SimBridgeNode(Node):
                                f"{self._backend.time:.3f} s)")
 
     # ------------------------------------------------------------------ loop
-    # ServoLoop.can_step and .paced: may the next tick be simulated, is it paced to wall time.
-    def can_step(self):
-        return self.loop.can_step()
-
-    def paced(self):
-        return self.loop.paced()
-
     def spin_loop(self, executor, until=None):
         """Run the wall-time loop until shutdown (or until ``until()`` is true): callbacks
         every spin_every_ticks ticks and whenever the loop waits (ServoLoop decides)."""
@@ -164,6 +166,9 @@ class SimBridgeNode(Node):
                 continue
             if wait.clock_tick is not None:
                 self._publish_clock(wait.clock_tick)
+            held = loop.held_outputs(time.perf_counter())   # paused: the held tick's
+            if held is not None:
+                self._publish_outputs(held)
             w0 = time.perf_counter()
             executor.spin_once(timeout_sec=wait.timeout)
             loop.waited(wait, w0, time.perf_counter())
@@ -171,7 +176,12 @@ class SimBridgeNode(Node):
     def tick(self):
         """Simulate one tick with its reference and publish what is due."""
         t0 = time.perf_counter()
-        out = self.loop.tick()
+        self._publish_outputs(self.loop.tick())
+        self.loop.tick_done(time.perf_counter() - t0)
+
+    # ------------------------------------------------------------------ outputs
+    def _publish_outputs(self, out):
+        """What TickOutputs ``out`` made due: /clock, the state topics, the correction."""
         ns = out.tick * self.loop.dt_ns
         if out.clock:
             self._publish_clock(out.tick)
@@ -180,9 +190,7 @@ class SimBridgeNode(Node):
         if out.balancer is not None:  # what the balancer added to the leg references [rad]
             self._pub_correction.publish(
                 correction_message(out.balancer.correction, self._leg_columns, ns))
-        self.loop.tick_done(time.perf_counter() - t0)
 
-    # ------------------------------------------------------------------ outputs
     def _publish_clock(self, k):
         msg = Clock()
         stamp(msg.clock, k * self.loop.dt_ns)

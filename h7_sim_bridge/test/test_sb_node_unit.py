@@ -63,7 +63,7 @@ def test_payload_callback(node):
 def test_lockstep_gating_by_references(node):
     n, ex = node
     # No references yet: free-running (paced).
-    assert n.can_step() and n.paced()
+    assert n.loop.can_step() and n.loop.paced()
     n.spin_loop(ex, until=lambda: n._backend.ticks >= 20)
     msg = JointTrajectory()
     msg.header.stamp.nanosec = 21_000_000  # tick 21
@@ -73,10 +73,10 @@ def test_lockstep_gating_by_references(node):
         pt.time_from_start.nanosec = k * 1_000_000
         msg.points.append(pt)
     n._on_commands(msg)
-    assert n.stats["chunks_accepted"] == 1 and not n.paced()
-    n.spin_loop(ex, until=lambda: not n.can_step())
+    assert n.stats["chunks_accepted"] == 1 and not n.loop.paced()
+    n.spin_loop(ex, until=lambda: not n.loop.can_step())
     assert n._backend.ticks == 30
-    assert not n.can_step()
+    assert not n.loop.can_step()
     ref = n._backend.joint_references[0]
     assert ref[n._backend.joint_names.index("l_elbow_pitch")] == pytest.approx(-0.09)
     # Empty chunk: rejected, counted.
