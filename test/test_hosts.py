@@ -273,16 +273,19 @@ def _operator_cut(tmp_path):
             t_stand = next(t for (t, _, p) in system.mon.phases
                            if t >= t_cut and p == "standing")
             # The planner's dead-man turns the silence into a zero command; the brain still
-            # answers, so the robot stops with an accepted stopping step, which takes over
-            # within the timeout, one step cycle (the next request) and the budget, and ends
-            # standing within one step cycle and the stop's final double support.
-            stops = [float(v["start_time"]) for (t, kind, _, v) in system.mon.diag_events
-                     if kind == "accepted" and t_cut + CMD_TIMEOUT < t <= t_stand]
+            # answers, so the robot stops with an accepted stopping step: the last trajectory
+            # accepted before it stands (one requested just before the dead-man tripped is
+            # still a walk, and may arrive after it). It takes over within the timeout, one
+            # step cycle (the next request) and the budget, and ends standing within one step
+            # cycle and the stop's final double support.
+            plans = [float(v["start_time"]) for (t, kind, _, v) in system.mon.diag_events
+                     if kind == "accepted" and t_cut < float(v["start_time"]) <= t_stand]
+            assert plans, system.mon.diag_events
+            stop = plans[-1]
             print(f"\noperator cut: standing {t_stand - t_cut:.2f} s after the cut, the "
-                  f"stopping plan from {stops[0] - t_cut if stops else None} s")
-            assert stops, system.mon.diag_events
-            assert stops[0] - t_cut <= CMD_TIMEOUT + CYCLE + BUDGET + 0.1
-            assert t_stand - stops[0] <= CYCLE + STOP_REST
+                  f"stopping plan from {stop - t_cut:.3f} s")
+            assert stop - t_cut <= CMD_TIMEOUT + CYCLE + BUDGET + 0.1
+            assert t_stand - stop <= CYCLE + STOP_REST
             assert _standing_still(system, t_stand + 0.5, t_restore)
             # Connected again: the operator's command walks it again.
             assert system.mon.moved_between(t_restore, system.mon.now) > 0.15

@@ -36,6 +36,7 @@
             <service>~/set_parameters</service>
             <service>~/set_parameters_atomically</service>
             <service>~/get_type_description</service>
+            <service>sim/unpause</service>
           </services>
         </profile>
       </profiles>
