@@ -2,7 +2,7 @@
 each package (a new module is covered without editing this test). The ROS side is, by naming
 rule, the node modules (``node``, ``*_node``), their shared ``node_util``, walking_common's
 ``messages`` (message field conversions) and h7_bringup's ``walking_demo`` (the system
-launcher and its monitor node)."""
+launcher and its monitor node) and ``start_gate`` (the launcher's paused start)."""
 
 import os
 import pkgutil
@@ -14,7 +14,7 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PACKAGES = ("walking_common", "h7_description", "online_balancer", "footprint_planner",
             "pattern_generator", "trajectory_manager", "h7_sim_bridge", "h7_viewer", "h7_bringup")
-ROS_SIDE = {"node", "node_util", "messages", "walking_demo"}
+ROS_SIDE = {"node", "node_util", "messages", "walking_demo", "start_gate"}
 ROS_MODULES = ("rclpy", "rosidl_runtime_py", "rosidl_parser")
 
 

@@ -20,11 +20,11 @@ h7_sim_bridge:
     wait_timeout: 0.001        # [s] executor wait while lockstep waits for references
     spin_every_ticks: 5        # callbacks are served at least every this many ticks
     max_reference_lead: 10.0   # [s] chunks starting further ahead of sim time are rejected
-    # Hold tick 0 until the service /sim/unpause (std_srvs/Trigger) is called, as Gazebo's
-    # paused start: the demo and the soak start the clock once every node is in the graph, so
-    # that nothing of the first seconds is lost to DDS discovery (fixed at start).
+    # Hold tick 0 (publishing /clock at 0 once, no state) until the service /sim/unpause
+    # (std_srvs/Trigger) is called, as Gazebo's paused start: the demo and the soak start the
+    # clock once every node is in the graph, so that nothing of the first seconds is lost to
+    # DDS discovery (fixed at start).
     start_paused: false
-    paused_state_period: 0.1   # [s, wall] /clock and the held state while paused
     # The servo references (trajectory_msgs/JointTrajectory; a joint_trajectory_controller's
     # message shape, docs/ros2_control.md): /joint_commands, or <controller>/joint_trajectory
     # to stand in for a ros2_control robot. Fixed at start.

@@ -140,7 +140,7 @@ class BridgeSettings:
     ``max_reference_lead`` [s] of buffered references; ``command_topic``;
     ``external_wrench_duration`` [s] of a push; ``balancer_reference_max_gap`` [s];
     ``start_paused``: hold tick 0 until /sim/unpause (a launcher starts the clock once every
-    node is up), publishing /clock and the state every ``paused_state_period`` [s, wall].
+    node is up).
     """
 
     mode: str = "lockstep"
@@ -159,13 +159,12 @@ class BridgeSettings:
     balancer_rate: float = 100.0
     balancer_reference_max_gap: float = 0.05
     start_paused: bool = False
-    paused_state_period: float = 0.1
 
     def validate(self):
         if self.mode not in ("lockstep", "realtime"):
             raise InvalidConfig(f"mode must be lockstep or realtime, got {self.mode!r}")
         for name in ("clock_rate", "state_rate", "diagnostics_rate", "real_time_factor",
-                     "wait_timeout", "balancer_rate", "paused_state_period"):
+                     "wait_timeout", "balancer_rate"):
             _positive(name, getattr(self, name))
         if self.spin_every_ticks < 1:
             raise InvalidConfig(f"spin_every_ticks must be >= 1, got {self.spin_every_ticks}")

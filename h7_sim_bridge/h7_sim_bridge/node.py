@@ -166,9 +166,6 @@ class SimBridgeNode(Node):
                 continue
             if wait.clock_tick is not None:
                 self._publish_clock(wait.clock_tick)
-            held = loop.held_outputs(time.perf_counter())   # paused: the held tick's
-            if held is not None:
-                self._publish_outputs(held)
             w0 = time.perf_counter()
             executor.spin_once(timeout_sec=wait.timeout)
             loop.waited(wait, w0, time.perf_counter())

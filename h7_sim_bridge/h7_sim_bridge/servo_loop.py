@@ -42,8 +42,7 @@ class Rates:
     """The loop's periods: ticks between two /clock (``clock_every``), state observations
     (``state_every``), balancer corrections (``balancer_every``) and executor spins
     (``spin_every``); ``status_period`` [s, wall]; the pacing target ``real_time_factor``;
-    ``wait_timeout`` [s, wall] of one wait for callbacks; ``paused_state_period`` [s, wall]
-    between two held states while paused."""
+    ``wait_timeout`` [s, wall] of one wait for callbacks."""
 
     clock_every: int
     state_every: int
@@ -52,7 +51,6 @@ class Rates:
     status_period: float
     real_time_factor: float
     wait_timeout: float
-    paused_state_period: float
 
     @classmethod
     def of(cls, settings, timestep):
@@ -62,8 +60,7 @@ class Rates:
                    state_every=s.every(s.state_rate, timestep),
                    balancer_every=s.every(s.balancer_rate, timestep),
                    spin_every=s.spin_every_ticks, status_period=1.0 / s.diagnostics_rate,
-                   real_time_factor=s.real_time_factor, wait_timeout=s.wait_timeout,
-                   paused_state_period=s.paused_state_period)
+                   real_time_factor=s.real_time_factor, wait_timeout=s.wait_timeout)
 
 
 @dataclass(frozen=True)
@@ -151,7 +148,6 @@ class ServoLoop:
         self._pace_origin = (now, 0)  # (wall [s], tick) the pacing counts from
         self._last_status = (now, 0)  # (wall [s], tick) of the last status
         self.paused = bool(settings.start_paused)
-        self._held_wall = None        # wall time [s] of the last held state while paused
 
     def apply_settings(self, groups, now):
         """A validated change of the run-time parameter groups (rates, servo gains, fall
@@ -233,8 +229,6 @@ class ServoLoop:
     def next_wait(self, now):
         """The Wait at ``now`` [s, wall] before the next tick, or None: simulate it now."""
         ticks = self.backend.ticks
-        if self.paused:
-            return Wait(self.rates.wait_timeout, False)
         if not self.can_step():
             clock = None
             if self._clock_tick != ticks:
@@ -257,15 +251,6 @@ class ServoLoop:
         if wait.for_reference:
             self.stats["wait_time_s"] += ended - started
             self._pace_origin = (ended, self.backend.ticks)
-
-    def held_outputs(self, now):
-        """While paused, every ``paused_state_period`` [s, wall] from ``now``: the held tick's
-        TickOutputs (/clock and its state), so that the nodes start on it; else None."""
-        if not self.paused or (self._held_wall is not None
-                               and now - self._held_wall < self.rates.paused_state_period):
-            return None
-        self._held_wall = now
-        return TickOutputs(self.backend.ticks, True, self.backend.observe())
 
     # ------------------------------------------------------------------ tick
     def tick(self):

@@ -202,23 +202,24 @@ def test_bad_start_parameter_is_one_clear_line_and_exit_code_1(param):
                for line in out.stderr.splitlines()), out.stderr[-2000:]
 
 
-@pytest.mark.parametrize("bridge", [("-p", "start_paused:=true", "-p",
-                                     "paused_state_period:=0.1")], indirect=True)
-def test_a_paused_bridge_holds_tick_0_with_its_state_until_unpaused(bridge):
+@pytest.mark.parametrize("bridge", [("-p", "start_paused:=true")], indirect=True)
+def test_a_paused_bridge_holds_tick_0_until_unpaused(bridge):
     from std_srvs.srv import Trigger
 
     proc, node, ctx, log_path = bridge
     clock, states, spin_for = _watch(bridge)
     client = node.create_client(Trigger, "/sim/unpause")
-    spin_for(30.0, until=lambda: len(states) >= 5 and client.service_is_ready())
-    spin_for(1.0)
-    # Paused: /clock and the state keep coming (about 10 Hz), at tick 0 only.
-    assert len(states) >= 10 and set(clock) == {0.0} and {s[0] for s in states} == {0.0}
+    spin_for(30.0, until=lambda: client.service_is_ready()
+             and node.count_publishers("/joint_states") > 0)
+    spin_for(1.5)
+    # Paused: time stands at 0 and no state is published (a bag gets no copies of tick 0).
+    assert set(clock) <= {0.0} and states == []
     future = client.call_async(Trigger.Request())
     spin_for(10.0, until=future.done)
     assert future.result().success and future.result().message == "started"
-    spin_for(30.0, until=lambda: clock[-1] > 0.5)
-    assert clock[-1] > 0.5, "the simulation did not start: " + log_path.read_text()
+    spin_for(30.0, until=lambda: clock and clock[-1] > 0.5)
+    assert clock and clock[-1] > 0.5, "the simulation did not start: " + log_path.read_text()
+    assert states and states[0][0] < 0.1
     again = client.call_async(Trigger.Request())
     spin_for(10.0, until=again.done)
     assert again.result().message == "already running"

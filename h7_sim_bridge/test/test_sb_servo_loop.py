@@ -48,20 +48,16 @@ def _run(loop, n):
 
 
 @pytest.mark.parametrize("mode", ["lockstep", "realtime"])
-def test_a_paused_start_holds_tick_0_publishing_its_state_until_unpaused(make_loop, mode):
-    loop = make_loop(mode=mode, start_paused=True, paused_state_period=0.1, wait_timeout=0.003)
+def test_a_paused_start_holds_tick_0_until_unpaused(make_loop, mode):
+    loop = make_loop(mode=mode, start_paused=True, wait_timeout=0.003)
     loop.insert_chunk(_chunk(1, 50))                 # references do not start it either
     assert loop.paused and not loop.can_step()
-    assert loop.next_wait(now=5.0) == Wait(0.003, False)
-    held = loop.held_outputs(now=5.0)
-    assert held.tick == 0 and held.clock and held.observation is not None
-    assert held.observation.joint_positions.shape == (len(hd.JOINT_NAMES),)
-    assert loop.held_outputs(now=5.05) is None        # within paused_state_period
-    assert loop.held_outputs(now=5.2).tick == 0
+    # It waits, saying once where time stands (tick 0), and publishes no state meanwhile.
+    assert loop.next_wait(now=5.0) == Wait(0.003, True, 0)
+    assert loop.next_wait(now=5.1) == Wait(0.003, True, None)
     assert loop.backend.ticks == 0
     assert loop.unpause(now=6.0) and not loop.paused
     assert not loop.unpause(now=6.0)                  # a second call: already running
-    assert loop.held_outputs(now=7.0) is None
     # Pacing counts from the unpause, so a real-time start does not run to catch up.
     assert (loop.next_wait(now=6.0) is None) == (mode == "lockstep")
     _run(loop, 3)
