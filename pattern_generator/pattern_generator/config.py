@@ -44,6 +44,11 @@ class GeneratorConfig:
     stopping_swing_share: float = 0.5
     #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
     stopping_zmp_transfer: float = 0.3
+    #: Largest shift [m] of the desired ZMP a one-step stop connected from walking may add
+    #: between t2 and its landing to take the walk's momentum (generator.py); beyond it the
+    #: rest is left as ZMP error. 5-30 mm from 0.1-0.25 m/s; the stance sole's half-width is
+    #: 67 mm.
+    stop_zmp_shift_max: float = 0.04
     #: Double support before the first step when starting from standing [s].
     start_double_support: float = 0.8
     #: Time over which torso height/posture and arm joints blend from the connection state into

@@ -175,6 +175,17 @@ class PatternGenerator:
         # equation is met, and the desired ZMP stays a fixed profile the iterations converge
         # to (a blend into whatever ZMP the motion gave instead converged at about 0.8 per
         # iteration, towards an impulsive start).
+        # A one-step stop connected from walking (the command went to zero) has the same
+        # problem: the torso's position and velocity at t2 carry the walk's divergent
+        # component, which the stop's ZMP alone cannot take. Without a shift the error sat at
+        # the start (1.5-5.7 mm mean, 4-23 mm at t2 from 0.1-0.25 m/s) and no iteration
+        # removed it. So at a connection in double support the desired ZMP of a one-step
+        # plan adds the same bump7 from t2 to the stopping landing: 0 at t2 (continuous with
+        # the executing trajectory), inside the double support and then the stance sole
+        # (5-30 mm for those stops), bounded by stop_zmp_shift_max. Plans that walk on, and
+        # connections inside a step (regeneration), keep the plain correction: there the
+        # bump let the desired ZMP wander where the real robot could not follow (a fall in
+        # test_regeneration's walk).
         hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
         # Past the finite-difference stencils every held sample is the same static pose: the
         # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
@@ -196,6 +207,9 @@ class PatternGenerator:
             profiles[0] = smoothstep5((te - begin) / (t[-1] - begin))
         if hold and connection.standing:
             profiles.append(bump7(te / tl.phases[0].end))
+        elif (hold and len(steps) == 1 and len(tl.phases) > 1
+              and tl.phases[0].kind == "double"):
+            profiles.append(bump7(te / tl.phases[1].end))
         profiles = np.column_stack(profiles)
         shift = np.zeros((profiles.shape[1], 2))  # (P, 2) [m]
         root_rot_e, q_e = held(root_rot), held(q)
@@ -246,6 +260,8 @@ class PatternGenerator:
                                             alpha=alpha, weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
+                if not connection.standing and shift.shape[0] > 1:
+                    shift[1] = _clamp_norm(shift[1], cfg.stop_zmp_shift_max)
             else:
                 root_xy = root_xy + solve_correction(k[:n], e[:n], dt, fixed,
                                                      alpha=alpha[:n])
@@ -283,7 +299,8 @@ class PatternGenerator:
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration
         traj.info["final_zmp_shift_m"] = shift[0]
-        # From standing: the peak of the start's bump added to the desired ZMP [m].
+        # The peak of the first bump added to the desired ZMP [m]: from standing the start's,
+        # connected the connection's.
         traj.info["start_zmp_shift_m"] = shift[1] if shift.shape[0] > 1 else np.zeros(2)
         return traj
 
@@ -655,3 +672,9 @@ def generate_from_standing(generator, standing, steps, **kwargs):
     start = replace(standing, next_swing=steps[0].footprint.side, ds_elapsed=None,
                     ds_duration=None)
     return generator.generate(start, steps, **kwargs)
+
+
+def _clamp_norm(v, limit):
+    """``v`` (2,) scaled down to norm ``limit`` where it is longer."""
+    n = float(np.hypot(*v))
+    return v if n <= limit else v * (limit / n)

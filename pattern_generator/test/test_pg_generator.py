@@ -12,7 +12,8 @@ from pattern_generator.kinematics import com_positions, forward_kinematics
 from pattern_generator.bench import connected_case, jumps, table1
 from pattern_generator.generator import (UPPER_BODY_JOINTS, PatternGenerator, PointMass,
                                          generate_from_standing, standing_state)
-from pg_helpers import forward_steps
+from pattern_generator.connection import connection_state
+from pg_helpers import forward_steps, walk_pair
 
 GEN = PatternGenerator()
 
@@ -189,3 +190,39 @@ def test_core_modules_do_not_import_rclpy():
             "pattern_generator.connection, pattern_generator.tridiagonal; "
             "assert 'rclpy' not in sys.modules, 'rclpy imported'")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
+
+
+@pytest.mark.parametrize("length, cycle", [(0.1, 1.0), (0.2, 1.0), (0.2, 0.8)])
+def test_a_stop_connected_to_a_walk_follows_its_desired_zmp(length, cycle):
+    """A one-step stop from walking (a zero command arriving mid-walk): the torso at t2
+    carries the walk's divergent component, which the stopping plan's ZMP alone cannot take
+    (1.5-5.7 mm mean with these steps before the connection's bump). The bump absorbs it
+    from t2 to the stopping landing, inside the stance sole."""
+    g, first, second = walk_pair(cycle=cycle, length=length)
+    c = connection_state(second)
+    stop = g.generate(c, forward_steps(c.feet, c.next_swing, 0, length, cycle, cfg=g.cfg))
+    assert len(stop.steps) == 1
+    assert stop.zmp_error.mean() < 0.2e-3, stop.zmp_error.mean()
+    assert stop.zmp_error.max() < 1e-3, stop.zmp_error.max()
+    assert stop.zmp_error_held.max() < 0.1e-3
+    shift = stop.info["start_zmp_shift_m"]
+    assert 2e-3 < np.hypot(*shift) < 0.05, shift          # really used, and centimetres
+    # The desired ZMP starts where the executing trajectory's is at t2 (the bump is 0 there).
+    k = second.index_at(stop.t[0])
+    assert np.allclose(stop.zmp_desired[0], second.zmp_desired[k], atol=1e-6)
+    # A plan that walks on gets none (its error at the connection is tenths of a mm).
+    assert not np.any(second.info["start_zmp_shift_m"])
+
+
+def test_the_stops_zmp_shift_is_bounded():
+    import dataclasses
+
+    from pattern_generator.config import GeneratorConfig
+
+    g = PatternGenerator(dataclasses.replace(GeneratorConfig(), stop_zmp_shift_max=0.005))
+    _, _, second = walk_pair(cycle=1.0, length=0.2, generator=g)
+    c = connection_state(second)
+    stop = g.generate(c, forward_steps(c.feet, c.next_swing, 0, 0.2, 1.0, cfg=g.cfg))
+    # 16 mm wanted (above), 5 mm given: the rest stays as error, as without the shift.
+    assert np.hypot(*stop.info["start_zmp_shift_m"]) == pytest.approx(0.005, abs=1e-9)
+    assert stop.zmp_error.mean() > 0.5e-3
