@@ -202,9 +202,12 @@ class ServoLoop:
         self.zmp_reference.insert(times, zmp)
 
     def unpause(self, now):
-        """Start simulating from the held tick at ``now`` [s, wall]; False if not paused."""
+        """Start simulating from the held tick at ``now`` [s, wall]; False if not paused.
+        Pacing and the run's real-time factor count from here, not from the paused start."""
         was, self.paused = self.paused, False
-        self._pace_origin = (now, self.backend.ticks)
+        if was:
+            self._pace_origin = (now, self.backend.ticks)
+            self._wall0 = now
         return was
 
     # ------------------------------------------------------------------ decisions

@@ -62,6 +62,7 @@ def test_a_paused_start_holds_tick_0_until_unpaused(make_loop, mode):
     assert (loop.next_wait(now=6.0) is None) == (mode == "lockstep")
     _run(loop, 3)
     assert loop.backend.ticks == 3
+    assert loop.real_time_factor(now=6.003) == pytest.approx(1.0)   # 3 ticks in 3 ms
 
 
 def test_lockstep_waits_without_a_buffered_reference_and_steps_once_it_has_one(make_loop):
