@@ -236,7 +236,8 @@ class System:
                 self._where.enter_context(self.hosts.inside("robot"))
             rclpy.init()
             self.mon = SoakMonitor(self.scenario, teleop=self.hosts is None)
-            start_simulation(self.mon, len(self.specs), log=self.log)
+            start_simulation(self.mon, len(self.specs), started=lambda: self.mon.now > 0.0,
+                             log=self.log)
         except BaseException:
             self._where.close()
             self.group.stop()

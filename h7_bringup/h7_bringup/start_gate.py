@@ -21,6 +21,10 @@ UNPAUSE_SERVICE = "/sim/unpause"
 DISCOVERY_TIMEOUT_S = 30.0
 #: [s, wall] one wait for callbacks while waiting.
 SPIN_S = 0.05
+#: [s, wall] an unpause request with no sign of a start is sent again after this long (a
+#: request or response can be lost while the service's endpoints are still matching: Fast
+#: DDS then logs "failed to send response (timeout)" and the call never completes).
+RETRY_S = 1.0
 
 
 def nodes_up(node):
@@ -38,11 +42,13 @@ def nodes_up(node):
     return up
 
 
-def start_simulation(node, expected, timeout=DISCOVERY_TIMEOUT_S, log=print):
+def start_simulation(node, expected, started, timeout=DISCOVERY_TIMEOUT_S, log=print):
     """Spin ``node`` until ``expected`` other nodes are up (``nodes_up``) and the unpause
-    service is there, then start the simulation. After ``timeout`` [s, wall] it is started
-    with whoever is up, with a warning naming how many were missing. Returns the wall time
-    [s] the wait took, or None if the service never answered (the run then stays paused)."""
+    service is there, then start the simulation: until ``started()`` (e.g. the node's /clock
+    past 0) or the service answers, the request is repeated every RETRY_S. After ``timeout``
+    [s, wall] of waiting for the nodes it is started with whoever is up, with a warning.
+    Returns the wall time [s] it all took, or None if the simulation did not start (the run
+    then stays paused)."""
     client = node.create_client(Trigger, UNPAUSE_SERVICE)
     t0 = time.monotonic()
     deadline = t0 + timeout
@@ -54,12 +60,15 @@ def start_simulation(node, expected, timeout=DISCOVERY_TIMEOUT_S, log=print):
         else:
             log(f"start: {len(nodes_up(node))} of {expected} nodes up after {timeout:.0f} s: "
                 "starting the simulation anyway")
-        future = client.call_async(Trigger.Request())
-        while not future.done() and time.monotonic() < deadline + timeout:
+        future, sent = None, -RETRY_S
+        while time.monotonic() < deadline + timeout:
+            if started() or (future is not None and future.done()
+                             and future.result() is not None):
+                return time.monotonic() - t0
+            if time.monotonic() - sent >= RETRY_S:
+                future, sent = client.call_async(Trigger.Request()), time.monotonic()
             rclpy.spin_once(node, timeout_sec=SPIN_S)
-        if not future.done() or future.result() is None:
-            log(f"start: {UNPAUSE_SERVICE} did not answer: the simulation stays paused")
-            return None
-        return time.monotonic() - t0
+        log(f"start: {UNPAUSE_SERVICE} did not start the simulation: it stays paused")
+        return None
     finally:
         node.destroy_client(client)

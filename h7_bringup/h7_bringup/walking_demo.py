@@ -872,7 +872,7 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
         group.start_all()
         log(f"demo: {len(specs)} nodes on ROS_DOMAIN_ID={domain}, {duration:.0f} s of "
             f"simulated walking")
-        waited = start_simulation(mon, len(specs), log=log)
+        waited = start_simulation(mon, len(specs), started=lambda: mon.now > 0.0, log=log)
         if waited is not None:
             log(f"demo: every node up after {waited:.1f} s: simulation started")
         deadline = wall0 + 60.0 + timeout_factor * duration
