@@ -6,8 +6,8 @@ announcements waits for the next round). In lockstep the simulator would meanwhi
 robot standing, and a fast machine simulates seconds of it before the monitor, the teleop or a
 parameter client has found the other nodes: the first diagnostics, commands and parameter sets
 of a run were lost to discovery, more often the faster the machine. So the demo and the soak
-start h7_sim_bridge with ``start_paused`` (it holds tick 0, publishing /clock and the held
-state) and release it here, as a Gazebo user unpauses physics once the system is up.
+start h7_sim_bridge with ``start_paused`` (it holds tick 0, publishing /clock at 0 once and
+no state) and release it here, as a Gazebo user unpauses physics once the system is up.
 """
 
 import time

@@ -178,7 +178,7 @@ class PatternGenerator:
         # A one-step stop connected from walking (the command went to zero) has the same
         # problem: the torso's position and velocity at t2 carry the walk's divergent
         # component, which the stop's ZMP alone cannot take. Without a shift the error sat at
-        # the start (1.5-5.7 mm mean, 4-23 mm at t2 from 0.1-0.25 m/s) and no iteration
+        # the start (1.1-5.7 mm mean, 4-23 mm at t2 from 0.1-0.25 m/s) and no iteration
         # removed it. So at a connection in double support the desired ZMP of a one-step
         # plan adds the same bump7 from t2 to the stopping landing: 0 at t2 (continuous with
         # the executing trajectory), inside the double support and then the stance sole
@@ -205,10 +205,11 @@ class PatternGenerator:
             # long steps the stop's single support leaves almost no rest).
             begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
             profiles[0] = smoothstep5((te - begin) / (t[-1] - begin))
+        stop_bump = (hold and not connection.standing and len(steps) == 1
+                     and len(tl.phases) > 1 and tl.phases[0].kind == "double")
         if hold and connection.standing:
             profiles.append(bump7(te / tl.phases[0].end))
-        elif (hold and len(steps) == 1 and len(tl.phases) > 1
-              and tl.phases[0].kind == "double"):
+        elif stop_bump:
             profiles.append(bump7(te / tl.phases[1].end))
         profiles = np.column_stack(profiles)
         shift = np.zeros((profiles.shape[1], 2))  # (P, 2) [m]
@@ -260,7 +261,7 @@ class PatternGenerator:
                                             alpha=alpha, weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
-                if not connection.standing and shift.shape[0] > 1:
+                if stop_bump:
                     shift[1] = _clamp_norm(shift[1], cfg.stop_zmp_shift_max)
             else:
                 root_xy = root_xy + solve_correction(k[:n], e[:n], dt, fixed,
