@@ -70,7 +70,17 @@ def _motion_at(traj, time, k):
         root_rpy_rate=rate, root_rpy_acc=racc, q=q, qd=qd, qdd=qdd,
         trajectory_id=traj.trajectory_id, upper_body_goal=traj.upper_body_target,
         planned_q=traj.q[k:],
-        upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:])
+        upper_body_wave=None if traj.upper_body_wave is None else traj.upper_body_wave[k:],
+        zmp_shift=_remaining_shift(traj, k))
+
+
+def _remaining_shift(traj, k):
+    """``traj.zmp_shift`` from sample ``k`` up to its last non-zero sample, or None."""
+    if traj.zmp_shift is None:
+        return None
+    rest = traj.zmp_shift[k:]
+    nonzero = np.flatnonzero(np.any(rest != 0.0, axis=1))
+    return rest[:nonzero[-1] + 1].copy() if nonzero.size else None
 
 
 def _inside_step(traj, time, k, rel, phase):
@@ -151,5 +161,7 @@ def anchored_to(conn, side, x, y, yaw):
                     feet={k: footprint(f) for k, f in conn.feet.items()},
                     previous_next_landing=footprint(conn.previous_next_landing), swing=swing,
                     ds_zmp_from=(None if conn.ds_zmp_from is None
-                                 else rot @ np.asarray(conn.ds_zmp_from, float) + shift))
+                                 else rot @ np.asarray(conn.ds_zmp_from, float) + shift),
+                    zmp_shift=(None if conn.zmp_shift is None
+                               else np.asarray(conn.zmp_shift, float) @ rot.T))
     return moved, (float(x - foot.x), float(y - foot.y), dyaw)

@@ -143,6 +143,11 @@ class PatternGenerator:
         t = sample_times(tl, dt)
         n = t.size
         zmp_des, support = desired_zmp(tl, t)
+        carried = np.zeros((n, 2))     # the executing trajectory's bump, going on (see below)
+        if connection.zmp_shift is not None:
+            m = min(n, len(connection.zmp_shift))
+            carried[:m] = connection.zmp_shift[:m]
+            zmp_des = zmp_des + carried
         soles = sole_trajectories(tl, connection.feet, t, cfg)
         sole_rot = {s: yaw_to_matrix(soles[s][:, 3]) for s in soles}
         clock.lap("timeline")
@@ -182,10 +187,17 @@ class PatternGenerator:
         # removed it. So at a connection in double support the desired ZMP of a one-step
         # plan adds the same bump7 from t2 to the stopping landing: 0 at t2 (continuous with
         # the executing trajectory), inside the double support and then the stance sole
-        # (5-30 mm for those stops), bounded by stop_zmp_shift_max. Plans that walk on, and
-        # connections inside a step (regeneration), keep the plain correction: there the
-        # bump let the desired ZMP wander where the real robot could not follow (a fall in
-        # test_regeneration's walk).
+        # (5-30 mm for those stops), bounded by stop_zmp_shift_max. Plans that walk on keep
+        # the plain correction. Given the same bump, a step-cycle change (0.9-1.5 mm mean,
+        # 9-20 mm max, at t2, inside the wide double-support polygon) came to 0.07-0.13 mm
+        # mean by moving the desired ZMP 13-40 mm for the whole first single support, inside
+        # the narrow stance sole: the 10-minute soak fell 3 s after such a change (0.72 ->
+        # 1.98 s with 1.4 kg in the hands), where the plain correction walks on.
+        # A connection made while the executing trajectory's own bump is under way (in the
+        # double support from standing: regeneration) carries the rest of that bump as it
+        # was solved (``carried``): without it the desired ZMP jumped by it at the
+        # connection (up to 70 mm early in the start's double support: 6.7 mm mean, 83 mm
+        # max after it).
         hold_total = int(round(HELD_POSE_DURATION / dt)) if cfg.boundary_fixed_samples == 2 else 0
         # Past the finite-difference stencils every held sample is the same static pose: the
         # grid carries HELD_SAMPLES of them, the last standing (by its weight) for the rest.
@@ -295,7 +307,8 @@ class PatternGenerator:
             upper_body_target=upper_goal, payload=point_masses,
             connected_to=connection.trajectory_id,
             upper_body_wave=upper_wave,
-            zmp_held=np.concatenate([zmp_e[n:], np.repeat(zmp_e[-1:], hold_total - hold, 0)]))
+            zmp_held=np.concatenate([zmp_e[n:], np.repeat(zmp_e[-1:], hold_total - hold, 0)]),
+            zmp_shift=carried + profiles[:n, 1:] @ shift[1:])
         clock.lap("output")
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration

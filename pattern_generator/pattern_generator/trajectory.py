@@ -27,6 +27,9 @@ class Trajectory:
     (zeros without one): the next trajectory continues the rest when the goal stays the same.
     zmp_held: (H, 2) multibody ZMP [m] of the last pose held after the stop
     (generator.HELD_POSE_DURATION) as the generator evaluated it, or None.
+    zmp_shift: (N, 2) [m] the part of zmp_desired that the bumps after the start add (the
+    start's from standing, a stop's from t2, and the rest of the executing trajectory's), or
+    None: a trajectory connected before it ends carries the rest (ConnectionState.zmp_shift).
     """
 
     t: np.ndarray
@@ -54,6 +57,7 @@ class Trajectory:
     connected_to: str = ""
     upper_body_wave: np.ndarray = None
     zmp_held: np.ndarray = None
+    zmp_shift: np.ndarray = None
     joint_names: tuple = h7.JOINT_NAMES
     info: dict = field(default_factory=dict)
 
@@ -130,6 +134,9 @@ class ConnectionState:
     a step). swing: the SwingUnderWay when t2 is inside a single support, else None.
     ds_zmp_from: (2,) [m] where the desired ZMP of that double support started (None: the
     next swing foot's sole centre, as at a connection after a landing).
+    zmp_shift: (M, 2) [m] the executing trajectory's bump in its desired ZMP from t2 on (same
+    grid, up to its last non-zero sample), or None: the new desired ZMP adds it, so that it
+    starts where the executing one is and goes on as the torso was planned for.
     previous_next_landing: the executing trajectory's plan for that swing (Figure 3b's P) or None.
     upper_body_goal: (U,) the executing trajectory's upper-body goal [rad]; planned_q: (M, 36)
     its joints from t2 on (same grid) and upper_body_wave: (M, U) the periodic motion in their
@@ -158,6 +165,7 @@ class ConnectionState:
     upper_body_wave: np.ndarray = None
     swing: SwingUnderWay = None
     ds_zmp_from: np.ndarray = None
+    zmp_shift: np.ndarray = None
 
     @property
     def standing(self):

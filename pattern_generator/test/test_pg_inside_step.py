@@ -146,3 +146,27 @@ def test_a_connection_in_the_first_double_support_swings_the_first_step(walk):
     assert np.abs(new.q[0] - traj.q[k]).max() < 1e-12
     assert np.abs(new.q[:200] - traj.q[k:k + 200]).max() < 2e-3
     assert validate(new, ValidationMargins()).ok
+
+
+def test_a_connection_early_in_the_start_carries_the_starts_zmp_bump():
+    """Early in the double support from standing, the executing trajectory's desired ZMP
+    carries the start's bump (centimetres, solved with its correction). The new trajectory
+    goes on with the rest of it: its desired ZMP starts where the executing one is, and its
+    torso follows it (without it: 6.7 mm mean, 83 mm max)."""
+    gen, first, _ = walk_pair(cycle=1.0, length=0.15)
+    tc = first.start_time + 0.2
+    conn = connection_state(first, tc)
+    assert conn.ds_elapsed is not None and conn.zmp_shift is not None
+    assert np.linalg.norm(conn.zmp_shift, axis=1).max() > 0.02
+    new = gen.generate(conn, list(first.steps))
+    k = first.index_at(tc)
+    np.testing.assert_allclose(new.zmp_desired[0], first.zmp_desired[k], atol=1e-6)
+    assert new.zmp_error.mean() < 0.3e-3, new.zmp_error.mean()
+    assert new.zmp_error.max() < 1e-3, new.zmp_error.max()
+    assert validate(new, ValidationMargins()).ok
+    # Anchored to a measured sole, the bump still under way turns with the state.
+    f = conn.feet["l"]
+    moved, _ = anchored_to(conn, "l", f.x + 0.01, f.y - 0.02, f.yaw + math.radians(1.0))
+    c, s = math.cos(math.radians(1.0)), math.sin(math.radians(1.0))
+    np.testing.assert_allclose(moved.zmp_shift, conn.zmp_shift @ np.array([[c, -s], [s, c]]).T,
+                               atol=1e-15)
