@@ -806,15 +806,27 @@ def sim_params(feedback="sole", model_error="none", seed=0):
     return {"h7_sim_bridge": params}
 
 
+#: The recorder's DDS participant uses UDP only (Fast DDS's FASTDDS_BUILTIN_TRANSPORTS), so
+#: that an observer that dies cannot stall the walking nodes. It subscribes to every topic;
+#: once in ten runs of test_rel_garbage_commands_while_walking_and_killed_recorder, after the
+#: recorder was killed with SIGKILL, the walking nodes' own traffic crawled (lockstep at RTF
+#: 0.03 until the test gave up). The likely cause is the shared-memory transport: a reader
+#: killed there leaves its port holding the writers' buffers (Fast DDS issue 5469 reports
+#: other subscribers starving after a kill -9); over UDP a dead reader only stops
+#: acknowledging.
+RECORDER_ENV = {"FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
+
+
 def recorder_spec(bag, live_port=None):
     """The recorder writing ``bag``; with ``live_port``, h7_viewer's recorder that also serves
-    the Foxglove WebSocket protocol on it (one process takes every message once)."""
+    the Foxglove WebSocket protocol on it (one process takes every message once). Both run
+    with RECORDER_ENV."""
     if live_port is None:
         return NodeSpec("recorder", "trajectory_manager.recorder_node", "trajectory_manager",
-                        "recorder.yaml", {"output": os.path.abspath(bag)})
+                        "recorder.yaml", {"output": os.path.abspath(bag)}, env=RECORDER_ENV)
     return NodeSpec("recorder", "h7_viewer.live_recorder_node", "trajectory_manager",
                     "recorder.yaml", {"output": os.path.abspath(bag),
-                                      "live.port": int(live_port)})
+                                      "live.port": int(live_port)}, env=RECORDER_ENV)
 
 
 def viewer_specs(live_port=None, view=False, out_dir="."):
