@@ -50,7 +50,7 @@ from h7_sim_bridge.model_error import servo_latency
 from walking_common.messages import yaw_from_quaternion
 
 from . import upper_body_report as ubr
-from .launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+from .launch import RECORDER_ENV, WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from .progress import ProgressLine
 from .start_gate import start_simulation
 
@@ -804,17 +804,6 @@ def sim_params(feedback="sole", model_error="none", seed=0):
     if params.get("balancer.enabled"):
         params["balancer.servo_latency"] = servo_latency(model_error)
     return {"h7_sim_bridge": params}
-
-
-#: The recorder's DDS participant uses UDP only (Fast DDS's FASTDDS_BUILTIN_TRANSPORTS), so
-#: that an observer that dies cannot stall the walking nodes. It subscribes to every topic;
-#: once in ten runs of test_rel_garbage_commands_while_walking_and_killed_recorder, after the
-#: recorder was killed with SIGKILL, the walking nodes' own traffic crawled (lockstep at RTF
-#: 0.03 until the test gave up). The likely cause is the shared-memory transport: a reader
-#: killed there leaves its port holding the writers' buffers (Fast DDS issue 5469 reports
-#: other subscribers starving after a kill -9); over UDP a dead reader only stops
-#: acknowledging.
-RECORDER_ENV = {"FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
 
 
 def recorder_spec(bag, live_port=None):

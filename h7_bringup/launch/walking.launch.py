@@ -1,7 +1,8 @@
 """The H7 walking system on a full ROS 2 install: ``ros2 launch h7_bringup walking.launch.py``.
 
 The four walking nodes and the recorder, each with its package's YAML (which puts them on the
-simulator's /clock). Arguments:
+simulator's /clock); the recorder's DDS participant talks UDP only (h7_bringup.launch.
+RECORDER_ENV), so that it cannot stall the walk if it dies. Arguments:
   record:=true|false   record an MCAP bag (trajectory_manager's recorder), default true;
   bag:=PATH            where (the recorder's ``output`` parameter), default its YAML's;
   teleop:=none|keyboard|joy
@@ -21,6 +22,8 @@ from launch.actions import DeclareLaunchArgument
 from launch.conditions import IfCondition, LaunchConfigurationEquals
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+
+from h7_bringup.launch import RECORDER_ENV
 
 #: (package, executable, params file in its share/config) of the walking system.
 WALKING = (
@@ -44,6 +47,7 @@ def generate_launch_description():
              for p, e, f in WALKING]
     nodes.append(Node(
         package="trajectory_manager", executable="recorder", output="screen",
+        additional_env=RECORDER_ENV,
         parameters=[_params("trajectory_manager", "recorder.yaml"),
                     {"output": LaunchConfiguration("bag")}],
         condition=IfCondition(LaunchConfiguration("record"))))

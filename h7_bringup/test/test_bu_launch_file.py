@@ -85,6 +85,20 @@ def test_every_node_runs_an_installed_executable_with_its_own_params(description
     assert args["bag"] == params["output"] == module.RECORDER_OUTPUT
 
 
+def test_the_recorder_runs_with_the_demos_udp_only_transport(description):
+    from h7_bringup.launch import RECORDER_ENV
+    from h7_bringup.walking_demo import recorder_spec
+    _, desc = description
+    (recorder,) = [e for e in desc.args[0] if e.kwargs.get("executable") == "recorder"]
+    assert recorder.kwargs["additional_env"] == RECORDER_ENV
+    assert RECORDER_ENV["FASTDDS_BUILTIN_TRANSPORTS"] == "UDPv4"
+    for live_port in (None, 8765):
+        assert recorder_spec("bag.mcap", live_port).env == RECORDER_ENV
+    walking = [e for e in desc.args[0]
+               if "executable" in e.kwargs and e.kwargs["executable"] != "recorder"]
+    assert walking and all("additional_env" not in e.kwargs for e in walking)
+
+
 def test_the_launch_file_is_installed_with_the_package():
     setup = open(os.path.join(ROOT, "h7_bringup", "setup.py")).read()
     assert '"launch/*.launch.py"' in setup
