@@ -79,7 +79,7 @@ h7_sim_bridge:
       zmp_margin: 0.015        # [m] CoP targets this far inside the sole edges
       damping_gain: 0.02       # [rad/(N m s)] foot damping: sole rotation rate per N m error
       damping_leak_time: 0.3   # [s]
-      cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
+      cop_deadband: 0.005      # [m] CoP error ignored (a position-controlled foot's mm)
       damping_limit: 0.2       # [rad]
       servo_latency: 0.0       # [s] the robot's servo reference-to-motor delay; the foot
                                # damping gain is divided by 1 + servo_latency / damping_latency

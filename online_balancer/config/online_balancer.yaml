@@ -14,7 +14,7 @@ gains:
   # Foot damping, ankle torque control (Kajita et al. IROS 2010, III-C)
   damping_gain: 0.02       # [rad/(N m s)] sole rotation rate per N m torque error
   damping_leak_time: 0.3   # [s] return to the reference of a loaded foot
-  cop_deadband: 0.01       # [m] CoP error ignored (a position-controlled foot's mm)
+  cop_deadband: 0.005      # [m] CoP error ignored (a position-controlled foot's mm)
   damping_limit: 0.2       # [rad] largest sole rotation
   servo_latency: 0.0       # [s] the robot's servo reference-to-motor delay; the foot
                            # damping gain is divided by 1 + servo_latency / damping_latency

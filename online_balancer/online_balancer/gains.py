@@ -61,7 +61,7 @@ class BalancerGains:
     attitude_filter_time: float = 0.2
     zmp_margin: float = 0.015
     damping_gain: float = 0.02
-    cop_deadband: float = 0.01
+    cop_deadband: float = 0.005
     damping_leak_time: float = 0.3
     damping_limit: float = 0.2
     servo_latency: float = 0.0
