@@ -60,11 +60,10 @@ WALKING_NODES = (
 #: that an observer that dies cannot stall the walking nodes. It subscribes to every topic;
 #: once in ten runs of test_rel_garbage_commands_while_walking_and_killed_recorder, after the
 #: recorder was killed with SIGKILL, the walking nodes' own traffic crawled (lockstep at RTF
-#: 0.03 until the test gave up). walking_demo's recorders and launch/walking.launch.py's run
-#: with it. The likely cause is the shared-memory transport: a reader
+#: 0.03 until the test gave up). The likely cause is the shared-memory transport: a reader
 #: killed there leaves its port holding the writers' buffers (Fast DDS issue 5469 reports
 #: other subscribers starving after a kill -9); over UDP a dead reader only stops
-#: acknowledging.
+#: acknowledging. walking_demo's recorders and launch/walking.launch.py's run with it.
 RECORDER_ENV = {"FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
 
 
