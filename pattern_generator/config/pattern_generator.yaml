@@ -88,6 +88,9 @@ pattern_generator:
       stopping_single_support: 0.5
       stopping_swing_share: 0.5
       stopping_zmp_transfer: 0.3
+      # Least rest after that transfer [s], in which the stop's momentum is taken so that it
+      # ends with the COM above the centre of the feet (longer stops after long steps).
+      stopping_min_rest: 0.3
       # Largest shift of the desired ZMP [m] a one-step stop connected from walking adds
       # between t2 and its landing to take the walk's momentum (5-30 mm from 0.1-0.25 m/s).
       stop_zmp_shift_max: 0.04

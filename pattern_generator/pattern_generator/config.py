@@ -44,6 +44,10 @@ class GeneratorConfig:
     stopping_swing_share: float = 0.5
     #: Time for the desired ZMP to move from the support foot to between the feet at the stop [s].
     stopping_zmp_transfer: float = 0.3
+    #: Least rest after that transfer [s]: the stop's momentum is taken in it, so it ends
+    #: with the COM at rest above the centre of the feet (generator.py). After long steps the
+    #: stop's single support leaves less, and the stop lasts longer than stopping_step_duration.
+    stopping_min_rest: float = 0.3
     #: Largest shift [m] of the desired ZMP a one-step stop connected from walking may add
     #: between t2 and its landing to take the walk's momentum (generator.py); beyond it the
     #: rest is left as ZMP error. 5-30 mm from 0.1-0.25 m/s; the stance sole's half-width is

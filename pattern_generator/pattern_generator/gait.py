@@ -162,7 +162,8 @@ def build_timeline(feet, next_swing, steps, cfg, ds_elapsed=None, ds_duration=No
                 stop_start = (before.ramp_start + before.ramp_end) / 2
             else:                      # a stop landed by the swing under way: from lift-off
                 stop_start = phases[0].start
-            end = max(t + transfer + dt, _q(stop_start + cfg.stopping_step_duration, dt))
+            end = max(t + transfer + max(dt, _q(cfg.stopping_min_rest, dt)),
+                      _q(stop_start + cfg.stopping_step_duration, dt))
             if len(steps) == 1 and ds_elapsed is None and swing is None:
                 end = t + _q(cfg.stopping_step_duration, dt)
             phases.append(Phase("double", t, end, p_support, centre, t, t + transfer))

@@ -162,13 +162,19 @@ class PatternGenerator:
         root_z = self._height(t, connection, root_xy, root_rot, soles, sole_rot)
         clock.lap("initial_torso")
 
-        # The stop ends at rest with the COM above the final desired ZMP. The iterations run
-        # on the grid extended by the pose held after the end (``hold`` samples repeating
-        # the last one), whose ZMP equations ask for exactly that; and, since the planned
-        # ZMP alone does not let the pendulum come to rest from any state, the final desired
-        # ZMP (between the feet, inside the wide double-support polygon) moves by ``shift``,
-        # solved with the correction, during the rest after the stop's last ZMP transfer: to
-        # where the COM comes to rest (the walk before it is left as planned).
+        # The stop ends at rest with the COM above the final desired ZMP, the centre of the
+        # feet. The iterations run on the grid extended by the pose held after the end
+        # (``hold`` samples repeating the last one), whose ZMP equations ask for exactly that;
+        # and, since the planned ZMP alone does not let the pendulum come to rest from any
+        # state, the desired ZMP adds a bump7 over the rest after the stop's last ZMP
+        # transfer (inside the wide double-support polygon, 0 again at the end), solved with
+        # the correction: it takes what is left of the walk's momentum, and the walk before
+        # it is left as planned. A shift of the final ZMP to wherever the COM came to rest
+        # instead (a smoothstep5 to a constant) left every stop standing 25-29 mm towards
+        # its last stance foot (83 mm after 2.0 s steps), off the centre the planner aims the
+        # stop at; the bump peaks 49-65 mm towards the other foot, inside its sole, given
+        # the rest of at least cfg.stopping_min_rest (bench.connected_case: stops after
+        # 0.05-0.2 m steps of 0.7-2.0 s).
         # From standing the start is the same problem the other way round: the robot is at
         # rest with its COM above its ZMP, and the COM can only start moving if the ZMP first
         # steps the other way. The planned ZMP alone (from the COM projection to the support
@@ -209,14 +215,14 @@ class PatternGenerator:
         ne = n + hold
         last = tl.phases[-1]
         te = dt * np.arange(ne)
-        # The profiles of the shifts (ne, P): 0 -> 1 over the final rest, then, from
+        # The profiles of the shifts (ne, P): the bump over the final rest, then, from
         # standing, the bump over the first double support.
         profiles = [np.zeros(ne)]
         if hold and last.kind == "double" and last.ramp_end is not None:
             # Over the rest after the last transfer, and at least as long as a transfer (after
             # long steps the stop's single support leaves almost no rest).
             begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
-            profiles[0] = smoothstep5((te - begin) / (t[-1] - begin))
+            profiles[0] = bump7((te - begin) / (t[-1] - begin))
         stop_bump = (hold and not connection.standing and len(steps) == 1
                      and len(tl.phases) > 1 and tl.phases[0].kind == "double")
         if hold and connection.standing:
@@ -312,7 +318,8 @@ class PatternGenerator:
         clock.lap("output")
         traj.info["stage_cpu_s"] = dict(clock.seconds)
         traj.info["iteration_cpu_s"] = per_iteration
-        traj.info["final_zmp_shift_m"] = shift[0]
+        # The peak of the final rest's bump added to the desired ZMP [m].
+        traj.info["final_zmp_bump_m"] = shift[0]
         # The peak of the first bump added to the desired ZMP [m]: from standing the start's,
         # connected the connection's.
         traj.info["start_zmp_shift_m"] = shift[1] if shift.shape[0] > 1 else np.zeros(2)

@@ -29,11 +29,12 @@ def test_connected_trajectory_follows_desired_zmp(cycle):
     assert traj.zmp_error_history[0] > 10 * traj.zmp_error_history[-1]
     assert traj.ik_ok.all()
     # The stop lasts 1.2 s, or longer after long steps: its single support is at least half
-    # theirs (2.0 s cycle: 0.2 s rest of double support + 0.8 + 0.3 s ZMP transfer + 1 sample).
+    # theirs, and its ZMP transfer is followed by at least the least rest (2.0 s cycle: 0.2 s
+    # rest of double support + 0.8 + 0.3 s ZMP transfer + 0.3 s rest).
     cfg = GEN.cfg
     stop_ss = max(cfg.stopping_single_support, cfg.stopping_swing_share * 0.8 * cycle)
     stop = max(cfg.stopping_step_duration,
-               0.1 * cycle + stop_ss + cfg.stopping_zmp_transfer + cfg.dt)
+               0.1 * cycle + stop_ss + cfg.stopping_zmp_transfer + cfg.stopping_min_rest)
     assert traj.duration == pytest.approx(2 * cycle + stop, abs=1e-9)
     dq, dv = jumps(first, traj)
     assert dq <= 1e-9 and dv <= 1e-3
@@ -95,13 +96,20 @@ def test_stop_ends_at_rest_with_the_com_above_the_final_desired_zmp(cycle):
                                   traj.q[-1:])
     com = (GEN.masses[:, None] * com_positions(GEN.model, pos, rot)[0]).sum(0) / GEN.masses.sum()
     assert np.linalg.norm(com[:2] - traj.zmp_desired[-1]) < 2e-3
-    # The final desired ZMP moved (to where the robot can come to rest) only along the last
-    # transfer, and stays between the feet: on the segment from the last support foot's
-    # centre to the middle of the feet, within 2 cm.
+    # The robot comes to rest where the plan stops it: the final desired ZMP, so the COM, is
+    # the centre of the feet (a final shift left it 26-29 mm towards the last stance foot).
     last = traj.timeline.phases[-1]
-    a, b = last.zmp_from, last.zmp_to
-    s_ = np.clip(np.dot(traj.zmp_desired[-1] - a, b - a) / np.dot(b - a, b - a), 0.0, 1.0)
-    assert np.linalg.norm(a + s_ * (b - a) - traj.zmp_desired[-1]) < 0.02
+    assert np.linalg.norm(traj.zmp_desired[-1] - last.zmp_to) < 1e-9
+    # The bump that takes the walk's remaining momentum stays inside the double-support
+    # polygon: between the soles' outer edges sideways, within their length along x.
+    bump = traj.info["final_zmp_bump_m"]
+    assert 0.02 < np.hypot(*bump) < 0.08, bump               # really used, centimetres
+    rest = traj.t >= last.ramp_end + traj.t[0] - 1e-9
+    feet = [st.footprint for st in traj.steps[-2:]]
+    ys = [f.y for f in feet]
+    assert np.all(traj.zmp_desired[rest, 1] > min(ys) - 0.0675)
+    assert np.all(traj.zmp_desired[rest, 1] < max(ys) + 0.0675)
+    assert np.all(np.abs(traj.zmp_desired[rest, 0] - feet[-1].x) < 0.12)
 
 
 def test_payload_changes_the_torso_path():
