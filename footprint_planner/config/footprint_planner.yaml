@@ -95,3 +95,7 @@ footprint_planner_node:
       # side and parallel, towards where the commanded path comes to rest.
       max_stop_shift: 0.1
       max_stop_turn: 0.4
+      # When that rest is farther, the foot that swings next first takes one walking step to
+      # beside it (within the step limits) and the stopping step follows; false: the paper's
+      # single stopping step.
+      closing_step: true

@@ -61,6 +61,12 @@ class TrackingParams:
         moved towards the robot.
     max_stop_shift [m], max_stop_turn [rad]: the stopping step lands this far at most from
         side by side and parallel, towards where the commanded path comes to rest.
+    closing_step: when that rest is farther than the stopping step can go, the foot that
+        swings next first takes one walking step (the step cycle in force, within the step
+        limits) to beside the rest, and the stopping step follows it. The last commands reach
+        the landings a step late, so a robot that walks on after its path stopped, or has not
+        yet made up a reversal, ends short of it by more than ``max_stop_shift``; False is the
+        paper's single stopping step.
     """
 
     tracking_time: float = 2.0
@@ -71,10 +77,16 @@ class TrackingParams:
     max_yaw_error: float = 0.6
     max_stop_shift: float = 0.1
     max_stop_turn: float = 0.4
+    closing_step: bool = True
 
     def __post_init__(self):
         for name, value in self.__dict__.items():
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0.0):
+            if name == "closing_step":
+                if not isinstance(value, bool):
+                    raise InvalidParameter(name, value, "must be true or false")
+                continue
+            if isinstance(value, bool) or not (isinstance(value, (int, float))
+                                               and math.isfinite(value) and value >= 0.0):
                 raise InvalidParameter(name, value, "must be a finite number >= 0")
 
     @property

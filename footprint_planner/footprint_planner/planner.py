@@ -5,7 +5,9 @@ a Plan with
 
 * walking on (non-zero command): the commanded step, one more with the same command and the
   stopping step (the last landing puts the feet side by side at the neutral width);
-* zero command while walking: only the stopping step;
+* zero command while walking: the stopping step, towards where the commanded path comes to
+  rest when it is followed (command_track); a closing step before it when that rest is
+  beyond the stopping step's reach (``tracking.closing_step``);
 * zero command while standing: no footprints.
 
 How a command becomes a step (support-foot frame, ``s`` = +1 for a left swing): the nominal
@@ -109,25 +111,43 @@ class FootprintPlanner:
         """The stopping landing relative to the support foot: side by side, parallel."""
         return np.array([0.0, side_sign(side) * self.geometry.neutral_width, 0.0])
 
-    def _stop_toward_rest(self, stance):
-        """The stopping landing relative to the support foot: side by side and parallel, moved
-        so that the feet's mid-point and mean yaw go towards where the commanded path comes to
-        rest (command_track), by at most max_stop_shift / max_stop_turn."""
+    def _stop_steps(self, stance):
+        """The landings of a stop, each relative to the support before it: the stopping step
+        (side by side and parallel) moved so that the feet's mid-point and mean yaw go towards
+        where the commanded path comes to rest (command_track), by at most max_stop_shift /
+        max_stop_turn; with ``closing_step`` and a rest farther than that, first a step of the
+        foot that swings next to beside the rest (within the step limits), then the stopping
+        step from it."""
         side = stance.swing_side
-        nominal = self.stop_step(side)
         p = self.track.params
         rest = self.track.rest_pose() if p.enabled else None
         if rest is None:
-            return nominal
+            return [self.stop_step(side)]
         support = np.array(stance.support.as_tuple())
+        stop, short = self._toward_rest(support, side, rest)
+        if not (p.closing_step and short):
+            return [stop]
+        beside = compose(rest, np.array([0.0, side_sign(side) * self.geometry.neutral_width
+                                         / 2.0, 0.0]))
+        closing = self._limit(relative(support, beside), side)
+        after, _ = self._toward_rest(compose(support, closing), other_side(side), rest)
+        return [closing, after]
+
+    def _toward_rest(self, support, side, rest):
+        """The stopping landing of foot ``side`` relative to ``support`` (3,) moved towards
+        ``rest`` (3,) [m, m, rad, odom] (see _stop_steps), and whether the bounds cut it."""
+        p = self.track.params
+        nominal = self.stop_step(side)
         landing = np.array([2.0 * rest[0] - support[0], 2.0 * rest[1] - support[1],
                             support[2] + 2.0 * float(wrap_angle(rest[2] - support[2]))])
         shift = relative(support, landing) - nominal
         dist = math.hypot(shift[0], shift[1])
+        short = (dist > p.max_stop_shift + FINAL_TOLERANCE
+                 or abs(shift[2]) > p.max_stop_turn + FINAL_TOLERANCE)
         if dist > p.max_stop_shift:
             shift[:2] *= p.max_stop_shift / dist
         shift[2] = min(max(shift[2], -p.max_stop_turn), p.max_stop_turn)
-        return nominal + shift
+        return nominal + shift, short
 
     def _limit(self, rel, side):
         return clamp_landing(rel[None, :], side_sign(side), self.step_limits, self.geometry)[0]
@@ -185,8 +205,9 @@ class FootprintPlanner:
             if standing:
                 self.track.reset()
                 return Plan((), tuple(warnings), (), (), cycle, {"kind": "none"})
-            return self._assemble(stance, [], [self._stop_toward_rest(stance)], [stop],
-                                  warnings, cycle, {"kind": "stop"})
+            steps = self._stop_steps(stance)
+            return self._assemble(stance, [], steps, [cycle] * (len(steps) - 1) + [stop],
+                                  warnings, cycle, {"kind": "stop", "steps": len(steps)})
         correction = self.track.correction(t2, torso_pose(stance.left.as_tuple(),
                                                           stance.right.as_tuple()))
         velocity = corrected(velocity, correction, self.command_limits)

@@ -12,6 +12,7 @@ from footprint_planner.command import (ZERO, Command, CommandLimits, Velocity,
                                        command_reference)
 from footprint_planner.command_track import (CommandTrack, TrackingParams, corrected,
                                              torso_pose)
+from footprint_planner.errors import InvalidParameter
 from footprint_planner.footprint import FootPose, Stance
 from footprint_planner.geometry import compose, relative
 from footprint_planner.planner import FootprintPlanner
@@ -164,9 +165,70 @@ def test_the_stopping_step_lands_towards_where_the_path_comes_to_rest():
     assert side_by_side.x == pytest.approx(0.47) and side_by_side.y == pytest.approx(0.088)
     assert (stop.x + 0.47) / 2 == pytest.approx(rest[0], abs=1e-9)
     assert stop.y == pytest.approx(0.088) and stop.yaw == pytest.approx(0.0)
-    # far behind: the landing moves max_stop_shift at most
+    # far behind, without the closing step: the landing moves max_stop_shift at most
+    tracked.track.params = TrackingParams(closing_step=False)
     (far,) = tracked.plan(_stance(5.5, x=0.2), Command()).footprints
     assert far.x - 0.2 == pytest.approx(params.max_stop_shift)
+
+
+def _stopped_planner(rest_x, closing_step=True):
+    """A planner whose commanded path walked 0.1 m/s forward and came to rest at about
+    ``rest_x`` [m] (the robot's feet at x = 0 when the walk started)."""
+    planner = FootprintPlanner(tracking=TrackingParams(closing_step=closing_step))
+    command = Command(0.1, 0.0, 0.0, step_cycle=1.0)
+    planner.track.command(0.0, command.velocity, math.inf)
+    planner.plan(_stance(0.5), command, standing=True)
+    planner.track.command(rest_x / 0.1, ZERO, math.inf)
+    return planner
+
+
+@pytest.mark.parametrize("feet_x", [0.3, 0.75])
+def test_a_rest_beyond_the_stopping_step_is_reached_by_a_closing_step(feet_x):
+    """Behind the rest (0.5 m) by 0.2 m, or ahead of it by 0.25 m (a reversal not made up):
+    the swinging foot first steps to beside the rest, the stopping step puts the feet's
+    mid-point on it; without closing_step the single stopping step stops short."""
+    planner = _stopped_planner(0.5)
+    rest = planner.track.rest_pose()
+    stance = _stance(5.5, x=feet_x)
+    plan = planner.plan(stance, Command())
+    closing, stop = plan.footprints
+    assert (closing.side, stop.side) == (stance.swing_side, stance.support_side)
+    assert closing.y == pytest.approx(stop.y + 0.176, abs=1e-9)      # side by side
+    mid = (closing.x + stop.x) / 2.0
+    assert mid == pytest.approx(rest[0], abs=1e-9)
+    # the closing step takes the step cycle in force; the stop its own duration after it
+    assert plan.step_durations == pytest.approx([1.0, planner.timing.stop_step_duration])
+    assert closing.landing_time < stop.landing_time
+    single = _stopped_planner(0.5, closing_step=False).plan(stance, Command())
+    (only,) = single.footprints
+    assert abs((only.x + feet_x) / 2.0 - rest[0]) == pytest.approx(
+        abs(rest[0] - feet_x) - 0.05, abs=1e-9)      # max_stop_shift / 2 closer, no more
+
+
+def test_a_rest_within_reach_keeps_the_single_stopping_step():
+    planner = _stopped_planner(0.5)
+    rest = planner.track.rest_pose()
+    (stop,) = planner.plan(_stance(5.5, x=0.46), Command()).footprints
+    assert (stop.x + 0.46) / 2.0 == pytest.approx(rest[0], abs=1e-9)
+
+
+def test_a_closing_step_stays_within_the_step_limits():
+    """A rest 0.6 m ahead (beyond any step): the closing step is the limits' longest, and
+    the stop follows from where it landed."""
+    planner = _stopped_planner(0.8)
+    stance = _stance(8.5, x=0.2)
+    closing, stop = planner.plan(stance, Command()).footprints
+    limited = planner._limit(np.array([0.6, 0.176, 0.0]), stance.swing_side)
+    assert closing.x - 0.2 == pytest.approx(limited[0], abs=1e-9)
+    assert closing.x - 0.2 < 0.6 - 0.05
+    assert stop.x - closing.x == pytest.approx(planner.track.params.max_stop_shift, abs=1e-9)
+
+
+def test_closing_step_must_be_a_bool():
+    with pytest.raises(InvalidParameter):
+        TrackingParams(closing_step=1.0)
+    with pytest.raises(InvalidParameter):
+        TrackingParams(max_stop_shift=True)
 
 
 def test_time_going_back_starts_a_new_path():

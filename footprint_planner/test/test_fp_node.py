@@ -98,6 +98,21 @@ def poses(reply):
     return out
 
 
+def assert_stop_plan(t2, reply, swing):
+    """A stop: the stopping step, or a closing step and the stopping step after it, feet
+    alternating from ``swing``, parallel, at the neutral width at the end."""
+    assert reply.header.frame_id == "odom"
+    fps = poses(reply)
+    other = "r" if swing == "l" else "l"
+    assert 1 <= len(fps) <= 2
+    assert [f[0] for f in fps] == [f"{swing}_sole", f"{other}_sole"][:len(fps)]
+    assert t2 < fps[0][4] and all(a[4] < b[4] for a, b in zip(fps, fps[1:]))
+    before = fps[-2][1:4] if len(fps) == 2 else (0.0, W0 / 2 * (1 if other == "l" else -1), 0.0)
+    _, ry, ryaw = to_frame(before, fps[-1][1:4])
+    assert (abs(ry), ryaw) == pytest.approx((W0, 0.0), abs=1e-6)
+    return fps
+
+
 def assert_walking_plan(t2, reply, swing):
     assert reply.header.frame_id == "odom"
     fps = poses(reply)
@@ -167,16 +182,18 @@ def test_fp_node_standing_zero_is_empty_and_dead_man_stops(system):
     assert len(reply.poses) == 3
     h.advance(1.2)                               # > cmd_timeout of sim time without /cmd_vel
     t2, reply = request(h, "walking", swing="l")
-    assert len(reply.poses) == 1                 # dead-man: zero command -> stopping step
-    assert reply.poses[0].pose.position.y == pytest.approx(W0 / 2, abs=1e-6)
+    # dead-man: zero command -> a stop; the commanded path went on while these feet stayed
+    # at x = 0, so a closing step towards its rest comes before the stopping step
+    fps = assert_stop_plan(t2, reply, "l")
+    assert len(fps) == 2 and fps[0][1] > 0.05
 
 
 def test_fp_node_survives_bad_inputs(system):
     h = system
     h.cmd.publish(twist(math.nan, 0.1, 0.0))
     h.advance(0.05)
-    _, reply = request(h, "walking", swing="l")
-    assert len(reply.poses) == 1                  # NaN -> zero command -> stop step
+    t2, reply = request(h, "walking", swing="l")
+    assert_stop_plan(t2, reply, "l")              # NaN -> zero command -> a stop
     h.cycle.publish(Float64(data=50.0))
     h.cmd.publish(twist(0.2))
     h.advance(0.05)

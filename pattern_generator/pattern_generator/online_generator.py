@@ -47,6 +47,9 @@ GENERATION_STATUS = "pattern_generator: generation"
 DEGRADED_STATUS = "pattern_generator: degraded"
 STANDING, WALKING = "standing", "walking"
 SOLE_SIDES = {"l_sole": "l", "r_sole": "r"}
+#: Landings of a walking plan (the commanded step, one more, the stopping step); a plan with
+#: fewer is a stop.
+WALKING_PLAN_LANDINGS = 3
 
 
 @dataclass
@@ -315,9 +318,10 @@ class OnlineGenerator:
         conn, standing = pending.conn, pending.standing
         t2 = conn.time
         plan_t = t2 if pending.step_start is None else pending.step_start
-        if pending.landing_time is not None and len(landings) < 2:
-            # A stop commanded while a foot swings: that step lands as planned and the stop
-            # is planned at the next connection time, as without regeneration.
+        if pending.landing_time is not None and len(landings) < WALKING_PLAN_LANDINGS:
+            # A stop commanded while a foot swings (its stopping step, with or without a
+            # closing step before it): that step lands as planned and the stop is planned at
+            # the next connection time, as without regeneration.
             return [self._answer(WARN, t2, {"reason": "stop_at_next_step"})]
         if not landings:
             if standing:

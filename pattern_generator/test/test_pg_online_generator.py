@@ -184,3 +184,32 @@ def test_levels_are_the_diagnostic_status_bytes():
 
     assert [bytes([x]) for x in (OK, WARN, ERROR)] == [
         DiagnosticStatus.OK, DiagnosticStatus.WARN, DiagnosticStatus.ERROR]
+
+
+@pytest.mark.parametrize("n_landings", [1, 2])
+def test_a_stop_answered_inside_a_step_waits_for_the_next_step(n_landings):
+    """A plan asked inside the executing step (regeneration) that comes back as a stop, the
+    stopping step alone or a closing step and the stopping step, is not generated: the step
+    under way lands as planned and the stop comes with that step's own request."""
+    gen, _ = _online()
+    (ask,) = gen.request(T2, "", now=0.5, wall=10.0, planner_present=True)
+    traj = _only(gen.footprints(ask.key, _landings(ask, T2), clock=lambda: 0.5,
+                                wall_start=10.1), Publish).traj
+    gen.manager_accepted(traj.trajectory_id)
+    single = next(ph for ph in traj.timeline.phases if ph.kind == "single")
+    t_in = round(T2 + (single.start + single.end) / 2.0, 3)   # mid single support
+    (ask2,) = gen.request(t_in, traj.trajectory_id, now=t_in - 0.25, wall=11.0,
+                          planner_present=True)
+    assert gen.pending[ask2.key].landing_time is not None      # asked inside the step
+    stop = _landings(ask2, t_in)[:n_landings]
+    out = gen.footprints(ask2.key, stop, clock=lambda: t_in - 0.25, wall_start=11.1)
+    answer = _only(out, Answer)
+    assert answer.level == WARN and answer.values["reason"] == "stop_at_next_step"
+    assert not any(isinstance(o, Publish) for o in out)
+    # the same request answered with a walking plan (three landings) is generated
+    (ask3,) = gen.request(t_in, traj.trajectory_id, now=t_in - 0.25, wall=12.0,
+                          planner_present=True)
+    out3 = gen.footprints(ask3.key, _landings(ask3, t_in), clock=lambda: t_in - 0.25,
+                          wall_start=12.1)
+    assert not any(isinstance(o, Answer) and o.values.get("reason") == "stop_at_next_step"
+                   for o in out3)
