@@ -20,8 +20,8 @@ Methods (named after their papers, SI units throughout):
    reference.
 5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
    length difference tracks the force shares (uneven floors, landing early or late). A foot
-   the reference has on the ground and the commanded ZMP loads, but that carries nothing (it
-   came down above a lower floor), is lowered at ``landing_speed`` until it touches: the
+   the reference has just put on the ground and the commanded ZMP loads, but that carries
+   nothing (it came down above a lower floor), is lowered at ``landing_speed`` until it touches: the
    same length difference, moved at a fixed rate because nothing stiff closes that loop yet
    (landing control).
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
@@ -144,6 +144,7 @@ class OnlineBalancer:
         self._delta_prev = None
         self._de = np.zeros(2)
         self._late = np.zeros(2)
+        self._down = np.zeros(2)
         if self._attitude is not None:
             self._attitude.reset()
 
@@ -153,14 +154,15 @@ class OnlineBalancer:
             else self._attitude.rotation.copy()
         return (self.damping.copy(), self.force_difference, self.posture.copy(),
                 None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy(),
-                att, self._late.copy())
+                att, self._late.copy(), self._down.copy())
 
     def restore(self, state):
-        d, f, p, dp, de, att, late = state
+        d, f, p, dp, de, att, late, down = state
         self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
         self._delta_prev = None if dp is None else dp.copy()
         self._de = de.copy()
         self._late = late.copy()
+        self._down = down.copy()
         if self._attitude is not None:
             self._attitude.rotation = None if att is None else att.copy()
 
@@ -238,15 +240,20 @@ class OnlineBalancer:
                 - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
             # 5. Force difference (measured double support), and landing control.
-            # A foot the reference has down, and that the commanded ZMP wants to carry more
-            # than contact_force, but that carries less, is late (after landing_wait): lengthen
-            # its leg (force_difference > 0 lowers the left sole). Early in a double support
-            # the plan's ZMP is still in the old stance sole and the new foot rightly carries
-            # nothing.
+            # A foot the reference put down less than landing_window ago, and that the
+            # commanded ZMP wants to carry more than contact_force, but that carries less, is
+            # late (after landing_wait): lengthen its leg (force_difference > 0 lowers the left
+            # sole). Early in a double support the plan's ZMP is still in the old stance sole
+            # and the new foot rightly carries nothing. A foot down for longer is the old
+            # stance foot or a robot standing: lengthening the one that a lean unloads pushes
+            # the robot onto the other, which is then unloaded in turn, a relay that rocks a
+            # standing robot from foot to foot.
             planned = self._planned_contact(ref, r_ref)
+            self._down = np.where(planned, self._down + dt, 0.0)
             _, planned_share = distribute(zmp_sole, planned, self.half_length, self.half_width,
                                           g.zmp_margin)
-            late = planned & ~loaded & loaded.any() & (planned_share * fz.sum() > g.contact_force)
+            late = (planned & (self._down <= g.landing_window) & ~loaded & loaded.any()
+                    & (planned_share * fz.sum() > g.contact_force))
             self._late = np.where(late, self._late + dt, 0.0)
             if loaded.all():
                 want = (share[0] - share[1]) * fz.sum()

@@ -41,9 +41,11 @@ class BalancerGains:
     ``force_gain`` [m/(N s)] per N of (left - right) force error, leaks with
     ``force_leak_time`` [s], at most ``force_limit`` [m]. Landing control: a foot whose
     referenced sole has been within ``landing_clearance`` [m] of the other's height for
-    ``landing_wait`` [s] (the reference has it down), whose share of the commanded ZMP is
-    more than ``contact_force``, but that carries less, is late, and its leg lengthens at
-    ``landing_speed`` [m/s] (within ``force_limit``).
+    ``landing_wait`` [s] but not more than ``landing_window`` [s] (the reference has just put
+    it down), whose share of the commanded ZMP is more than ``contact_force``, but that
+    carries less, is late, and its leg lengthens at ``landing_speed`` [m/s] (within
+    ``force_limit``). The window covers the double support after a landing (0.14-0.4 s for
+    0.7-2.0 s steps).
 
     Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
@@ -73,6 +75,7 @@ class BalancerGains:
     landing_clearance: float = 2.0e-4
     landing_wait: float = 0.02
     landing_speed: float = 0.1
+    landing_window: float = 0.5
     posture_gain: float = 4.0
     posture_deadband: float = 0.002
     posture_leak_time: float = 1.0

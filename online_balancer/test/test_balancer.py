@@ -151,10 +151,33 @@ def test_a_late_foot_is_lowered_at_the_landing_speed_within_the_limit():
     expected = g.landing_speed * (0.1 - g.landing_wait) * (1.0 - 0.05 / g.force_leak_time)
     assert lowered == pytest.approx(expected, rel=0.1)
     assert out.force_difference < 0.0                 # right leg longer
-    for _ in range(2000):
+    for _ in range(int(round((g.landing_window - 0.1) / DT)) - 1):
         out = bal.step(REF, m, DT)
-    assert abs(out.force_difference) <= g.force_limit + 1e-12
+        assert abs(out.force_difference) <= g.force_limit + 1e-12
     assert -_sole_height_difference(out.q) == pytest.approx(g.force_limit, rel=0.05)
+
+
+def test_a_foot_down_for_longer_than_the_landing_window_is_not_lowered():
+    """The same unloaded right foot, but the reference has had it down for longer than
+    landing_window (a standing robot leaning on its left foot, or the old stance foot early
+    in a double support): no lengthening, and what the window left leaks back."""
+    bal = _balancer()
+    g = bal.gains
+    m = _left_carries_all()
+    for _ in range(int(round(g.landing_window / DT)) + 1):
+        out = bal.step(REF, m, DT)
+    held = out.force_difference
+    assert held < 0.0
+    for _ in range(int(round(1.0 / DT))):
+        out = bal.step(REF, m, DT)
+    assert out.force_difference == pytest.approx(held * math.exp(-1.0 / g.force_leak_time),
+                                                 rel=0.02)
+    # standing on the left foot from the start (the reference down long before): nothing
+    late_start = _balancer()
+    late_start._down[:] = g.landing_window + DT
+    for _ in range(300):
+        out = late_start.step(REF, m, DT)
+    assert out.force_difference == 0.0
 
 
 def test_a_foot_the_reference_has_in_the_air_is_not_lowered():
