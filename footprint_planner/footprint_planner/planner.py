@@ -191,6 +191,7 @@ class FootprintPlanner:
         velocity, w = sanitize_velocity(command.vx, command.vy, command.yaw_rate,
                                         self.command_limits)
         warnings += w
+        walked_cycle = self._step_cycle
         cycle, w = sanitize_step_cycle(command.step_cycle, self.timing, self._step_cycle)
         warnings += w
         self._step_cycle = cycle
@@ -205,8 +206,10 @@ class FootprintPlanner:
             if standing:
                 self.track.reset()
                 return Plan((), tuple(warnings), (), (), cycle, {"kind": "none"})
+            # A closing step keeps the cycle the walk had: a change of cycle in the last
+            # steps costs the generator ZMP accuracy, which a stop does not need to pay.
             steps = self._stop_steps(stance)
-            return self._assemble(stance, [], steps, [cycle] * (len(steps) - 1) + [stop],
+            return self._assemble(stance, [], steps, [walked_cycle] * (len(steps) - 1) + [stop],
                                   warnings, cycle, {"kind": "stop", "steps": len(steps)})
         correction = self.track.correction(t2, torso_pose(stance.left.as_tuple(),
                                                           stance.right.as_tuple()))

@@ -205,6 +205,16 @@ def test_a_rest_beyond_the_stopping_step_is_reached_by_a_closing_step(feet_x):
         abs(rest[0] - feet_x) - 0.05, abs=1e-9)      # max_stop_shift / 2 closer, no more
 
 
+def test_a_closing_step_keeps_the_cycle_the_walk_had():
+    """The stop's command comes with another step cycle: the closing step keeps the walk's
+    (a cycle change in the last steps costs the generator ZMP accuracy)."""
+    planner = _stopped_planner(0.5)
+    plan = planner.plan(_stance(5.5, x=0.3), Command(step_cycle=1.6))
+    assert len(plan.footprints) == 2
+    assert plan.step_durations == pytest.approx([1.0, planner.timing.stop_step_duration])
+    assert planner.step_cycle == pytest.approx(1.6)          # in force for the next walk
+
+
 def test_a_rest_within_reach_keeps_the_single_stopping_step():
     planner = _stopped_planner(0.5)
     rest = planner.track.rest_pose()
