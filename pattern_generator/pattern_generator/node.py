@@ -10,7 +10,9 @@ config/pattern_generator.yaml.
 """
 
 import math
+import os
 import time
+import traceback
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import InertiaStamped, Vector3
@@ -89,7 +91,12 @@ class PatternGeneratorNode(Node):
             try:
                 callback(*args)
             except Exception as exc:  # noqa: BLE001 - logged, input dropped, node keeps going
-                self._warn(f"{callback.__name__} failed: {exc!r}", key=callback.__name__)
+                # Where it was raised: an input that should have been handled is a bug, and
+                # the log is often all that is left of the run.
+                where = traceback.extract_tb(exc.__traceback__)[-1]
+                self._warn(f"{callback.__name__} failed: {exc!r} at "
+                           f"{os.path.basename(where.filename)}:{where.lineno} ({where.name})",
+                           key=callback.__name__)
         return guarded
 
     def _warn(self, message, key=None):
