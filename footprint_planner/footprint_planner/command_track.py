@@ -62,7 +62,7 @@ class TrackingParams:
     max_stop_shift [m], max_stop_turn [rad]: the stopping step lands this far at most from
         side by side and parallel, towards where the commanded path comes to rest.
     closing_step: when that rest is farther than the stopping step can go, the foot that
-        swings next first takes one walking step (the step cycle in force, within the step
+        swings next first takes one walking step (at the cycle the walk had, within the step
         limits) to beside the rest, and the stopping step follows it. The last commands reach
         the landings a step late, so a robot that walks on after its path stopped, or has not
         yet made up a reversal, ends short of it by more than ``max_stop_shift``; False is the

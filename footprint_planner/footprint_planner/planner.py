@@ -210,7 +210,7 @@ class FootprintPlanner:
             # steps costs the generator ZMP accuracy, which a stop does not need to pay.
             steps = self._stop_steps(stance)
             return self._assemble(stance, [], steps, [walked_cycle] * (len(steps) - 1) + [stop],
-                                  warnings, cycle, {"kind": "stop", "steps": len(steps)})
+                                  warnings, cycle, {"kind": "stop"})
         correction = self.track.correction(t2, torso_pose(stance.left.as_tuple(),
                                                           stance.right.as_tuple()))
         velocity = corrected(velocity, correction, self.command_limits)

@@ -196,7 +196,7 @@ def test_a_rest_beyond_the_stopping_step_is_reached_by_a_closing_step(feet_x):
     assert closing.y == pytest.approx(stop.y + 0.176, abs=1e-9)      # side by side
     mid = (closing.x + stop.x) / 2.0
     assert mid == pytest.approx(rest[0], abs=1e-9)
-    # the closing step takes the step cycle in force; the stop its own duration after it
+    # the closing step takes the walk's cycle; the stop its own duration after it
     assert plan.step_durations == pytest.approx([1.0, planner.timing.stop_step_duration])
     assert closing.landing_time < stop.landing_time
     single = _stopped_planner(0.5, closing_step=False).plan(stance, Command())

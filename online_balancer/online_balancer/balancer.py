@@ -21,8 +21,8 @@ Methods (named after their papers, SI units throughout):
 5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
    length difference tracks the force shares (uneven floors, landing early or late). A foot
    the reference has just put on the ground and the commanded ZMP loads, but that carries
-   nothing (it came down above a lower floor), is lowered at ``landing_speed`` until it touches: the
-   same length difference, moved at a fixed rate because nothing stiff closes that loop yet
+   nothing (it came down above a lower floor), is lowered at ``landing_speed`` until it
+   touches: the same length difference, moved at a fixed rate because nothing stiff closes that loop yet
    (landing control).
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
    referenced roll and pitch.

@@ -107,9 +107,10 @@ def test_stop_ends_at_rest_with_the_com_above_the_final_desired_zmp(cycle):
     rest = traj.t >= last.ramp_end + traj.t[0] - 1e-9
     feet = [st.footprint for st in traj.steps[-2:]]
     ys = [f.y for f in feet]
-    assert np.all(traj.zmp_desired[rest, 1] > min(ys) - 0.0675)
-    assert np.all(traj.zmp_desired[rest, 1] < max(ys) + 0.0675)
-    assert np.all(np.abs(traj.zmp_desired[rest, 0] - feet[-1].x) < 0.12)
+    leg = h7.leg_geometry()
+    assert np.all(traj.zmp_desired[rest, 1] > min(ys) - leg.sole_width / 2)
+    assert np.all(traj.zmp_desired[rest, 1] < max(ys) + leg.sole_width / 2)
+    assert np.all(np.abs(traj.zmp_desired[rest, 0] - feet[-1].x) < 0.12)   # sole: 0.12275
 
 
 def test_payload_changes_the_torso_path():
