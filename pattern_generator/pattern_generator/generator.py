@@ -577,12 +577,18 @@ class PatternGenerator:
         path = np.empty((t.size, goal.shape[0]))
         path[:m] = plan[:m]
         if m < t.size:
-            dt = t[1] - t[0]
-            v = (plan[m - 1] - plan[m - 2]) / dt
+            # Past the executing plan's end, its last state blended into the (constant) goal.
+            # The tail can be a single sample (a stop connected to a stop that ends one sample
+            # earlier), so the blend starts from that last sample, not from the tail's first.
+            dt = self.cfg.dt
+            # One-sided second-order differences: the blend's start continues a quadratic
+            # plan exactly.
+            v = (3 * plan[m - 1] - 4 * plan[m - 2] + plan[m - 3]) / (2 * dt)
             a = (plan[m - 1] - 2 * plan[m - 2] + plan[m - 3]) / (dt * dt)
-            path[m:] = transition(t[m:], plan[m - 1], v, a,
-                                  np.broadcast_to(goal, (t.size - m, goal.shape[0])),
-                                  self.cfg.transition_duration)
+            tt = (t[m:] - t[m - 1])[:, None]
+            d = self.cfg.transition_duration
+            fade = 1.0 - smoothstep5(tt / d) if d > 0 else 0.0
+            path[m:] = goal + (plan[m - 1] - goal + v * tt + 0.5 * a * tt * tt) * fade
         return path
 
     def _initial_xy(self, t, conn, zmp_des, root_rot):

@@ -145,6 +145,33 @@ def test_torso_posture_and_arm_target_are_reached():
     assert np.abs(np.diff(traj.q, axis=0)).max() < 0.05
 
 
+@pytest.mark.parametrize("tail", [1, 2, 3, 100])
+def test_a_continued_arm_plan_that_ends_just_before_the_new_trajectory_is_extended(tail):
+    """A stop connected to a stop (two closing steps in a row) can outlast the executing arm
+    plan by a single sample: the plan is kept and its end blended into the goal, smoothly,
+    whatever the length of that tail (one sample raised IndexError in the generator node)."""
+    from types import SimpleNamespace
+    dt = GEN.cfg.dt
+    k = 30
+    ramp = np.linspace(0.0, 1.0, k)[:, None] ** 2                      # still moving at its end
+    goal = np.full(len(UPPER_BODY_JOINTS), 0.3)
+    plan = 0.1 + 0.1 * ramp * np.ones(len(UPPER_BODY_JOINTS))
+    planned_q = np.zeros((k, len(h7.JOINT_NAMES)))
+    planned_q[:, [h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS]] = plan
+    conn = SimpleNamespace(planned_q=planned_q, upper_body_wave=np.zeros_like(plan),
+                           upper_body_goal=goal.copy())
+    t = dt * np.arange(k + tail)
+    path = GEN._continued_upper_body(t, conn, goal)
+    assert path.shape == (k + tail, len(UPPER_BODY_JOINTS)) and np.isfinite(path).all()
+    np.testing.assert_array_equal(path[:k], plan)
+    # The first extended sample continues the plan to second order (its velocity and
+    # acceleration), and the blend ends at the goal.
+    extrapolated = 3 * plan[-1] - 3 * plan[-2] + plan[-3]
+    assert np.abs(path[k] - extrapolated).max() < 1e-5    # (a held sample: 7e-3 here)
+    if tail * GEN.cfg.dt > GEN.cfg.transition_duration:
+        np.testing.assert_allclose(path[-1], goal, atol=1e-12)
+
+
 def test_arm_preset_switch_while_walking_keeps_the_zmp_error_small():
     """An arm preset arriving while walking (arms_down -> carrying), then kept: the switching
     trajectory starts the move late enough, and the next one continues the executing plan's
