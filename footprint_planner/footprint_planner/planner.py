@@ -214,9 +214,14 @@ class FootprintPlanner:
         correction = self.track.correction(t2, torso_pose(stance.left.as_tuple(),
                                                           stance.right.as_tuple()))
         velocity = corrected(velocity, correction, self.command_limits)
-        velocities = self.conditioner.step_velocities(t2, velocity, [cycle, cycle])
+        # A new step cycle starts with the second step. The first is the step the executing
+        # trajectory already planned (its second), and the torso's position and velocity at
+        # t2 carry that step's timing: retimed, its desired ZMP cannot be followed from them
+        # (0.6-1.5 mm mean model ZMP error, 10-20 mm at t2, for 0.8 <-> 1.4 s changes).
+        first = cycle if standing else walked_cycle
+        velocities = self.conditioner.step_velocities(t2, velocity, [first, cycle])
         previous = self._usable_previous(previous_first_landing, stance, standing, warnings)
-        return self._assemble(stance, velocities, None, [cycle, cycle, stop], warnings, cycle,
+        return self._assemble(stance, velocities, None, [first, cycle, stop], warnings, cycle,
                               {"kind": "walk", "tracking": correction.as_tuple()}, previous)
 
     def _usable_previous(self, previous, stance, standing, warnings):
@@ -247,7 +252,7 @@ class FootprintPlanner:
             elif velocity is None:
                 rel = self._limit(self.stop_step(side), side)
             else:
-                rel = self.nominal_step(velocity, side, cycle)
+                rel = self.nominal_step(velocity, side, durations[k])
                 if k == 0 and previous is not None:
                     rel = self._limit_first(rel, side, support, previous, warnings, info)
                 else:

@@ -199,7 +199,8 @@ def test_fp_node_survives_bad_inputs(system):
     h.advance(0.05)
     t2, reply = request(h, "walking", swing="l")
     fps = assert_walking_plan(t2, reply, "l")
-    assert fps[0][4] - t2 == pytest.approx(0.9 * 2.0, abs=1e-6)    # 50 s clamped to 2.0 s
+    # 50 s clamped to 2.0 s, from the second step (the first keeps the walk's 1.0 s)
+    assert fps[1][4] - t2 == pytest.approx(1.0 + 0.9 * 2.0, abs=1e-6)
     # a 10 kHz flood of /cmd_vel for 1 s (10 000 messages, absurd and non-finite mixed in)
     values = [twist(1e6, 0.0, 0.0), twist(math.inf, -1e9, math.nan), twist(0.2, 3.0, -4.0)]
     start = time.monotonic()

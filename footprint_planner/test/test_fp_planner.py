@@ -193,6 +193,27 @@ def test_fp_step_cycle_clamped(cycle, expected):
     assert bool(plan.warnings) == (cycle != expected)
 
 
+def test_fp_a_new_step_cycle_while_walking_starts_with_the_second_step():
+    """The first step of a walking plan is the one the executing trajectory planned: it keeps
+    the walk's cycle (landing time and length, the velocity times that cycle); the commanded
+    cycle starts after it. From standing there is nothing to keep."""
+    planner = FootprintPlanner(command_limits=CommandLimits(max_linear_accel=100.0,
+                                                            max_yaw_accel=100.0))
+    stance = standing_stance()
+    plan = planner.plan(stance, Command(0.1, 0.0, 0.0, 0.8), standing=True)
+    assert plan.step_durations == (0.8, 0.8, 1.2)
+    walking = Stance(12.0, "l", FootPose(0.0, W0 / 2, 0.0), FootPose(0.0, -W0 / 2, 0.0))
+    plan = planner.plan(walking, Command(0.1, 0.0, 0.0, 1.4))
+    assert plan.step_cycle == 1.4 and plan.step_durations == (0.8, 1.4, 1.2)
+    ds = planner.timing.double_support_ratio
+    assert plan.footprints[0].landing_time == pytest.approx(12.0 + (1 - ds / 2) * 0.8)
+    assert plan.footprints[1].landing_time == pytest.approx(12.0 + 0.8 + (1 - ds / 2) * 1.4)
+    assert rel(plan.footprints, 0, walking)[0] == pytest.approx(0.1 * 0.8)
+    assert rel(plan.footprints, 1, walking)[0] == pytest.approx(0.1 * 1.4)
+    plan = planner.plan(walking, Command(0.1, 0.0, 0.0, 1.4))     # the next step: 1.4 s
+    assert plan.step_durations == (1.4, 1.4, 1.2)
+
+
 def test_fp_non_finite_step_cycle_keeps_the_last_valid_one():
     planner = FootprintPlanner()
     planner.plan(standing_stance(), Command(0.1, 0.0, 0.0, 1.6), standing=True)
