@@ -42,6 +42,9 @@ LEG_COLUMNS = {
     "r": np.array([h7.JOINT_NAMES.index(n) for n in h7.RIGHT_LEG]),
 }
 UPPER_BODY_JOINTS = tuple(n for n in h7.JOINT_NAMES if n not in h7.LEFT_LEG + h7.RIGHT_LEG)
+#: The most steps a stop plan has (the planner's closing step and the stopping step); a plan
+#: that walks on has three.
+STOP_PLAN_STEPS = 2
 UPPER_COLUMNS = np.array([h7.JOINT_NAMES.index(n) for n in UPPER_BODY_JOINTS])
 #: An upper-body move to a new target takes GeneratorConfig.upper_body_move_duration, or longer
 #: where needed for its peak speed (15/8 of the mean speed for the quintic smoothstep), plus
@@ -194,11 +197,15 @@ class PatternGenerator:
         # plan adds the same bump7 from t2 to the stopping landing: 0 at t2 (continuous with
         # the executing trajectory), inside the double support and then the stance sole
         # (5-30 mm for those stops), bounded by stop_zmp_shift_max. Plans that walk on keep
-        # the plain correction. Given the same bump, a step-cycle change (0.9-1.5 mm mean,
-        # 9-20 mm max, at t2, inside the wide double-support polygon) came to 0.07-0.13 mm
-        # mean by moving the desired ZMP 13-40 mm for the whole first single support, inside
-        # the narrow stance sole: the 10-minute soak fell 3 s after such a change (0.72 ->
-        # 1.98 s with 1.4 kg in the hands), where the plain correction walks on.
+        # the plain correction. A two-step stop (the planner's closing step, then the
+        # stopping step) gets the same bump to its first landing: its closing step is
+        # shortened towards the rest, so the torso has to stop a step earlier than the
+        # executing plan's (0.56-0.98 mm mean, 4-7 mm max with the closing step 5-10 cm
+        # short; with the bump 0.08-0.15 mm, shifts of 6-9 mm). Plans that walk on do not
+        # get it: given the same bump, a step-cycle change at t2 moved the desired ZMP 13-40
+        # mm for the whole first single support, inside the narrow stance sole, and the
+        # 10-minute soak fell 3 s after one (0.72 -> 1.98 s with 1.4 kg in the hands). The
+        # planner instead starts a new cycle with a plan's second step.
         # A connection made while the executing trajectory's own bump is under way (in the
         # double support from standing: regeneration) carries the rest of that bump as it
         # was solved (``carried``): without it the desired ZMP jumped by it at the
@@ -223,7 +230,7 @@ class PatternGenerator:
             # long steps the stop's single support leaves almost no rest).
             begin = max(last.start, min(last.ramp_end, t[-1] - cfg.stopping_zmp_transfer))
             profiles[0] = bump7((te - begin) / (t[-1] - begin))
-        stop_bump = (hold and not connection.standing and len(steps) == 1
+        stop_bump = (hold and not connection.standing and len(steps) <= STOP_PLAN_STEPS
                      and len(tl.phases) > 1 and tl.phases[0].kind == "double")
         if hold and connection.standing:
             profiles.append(bump7(te / tl.phases[0].end))

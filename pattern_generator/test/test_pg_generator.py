@@ -250,6 +250,25 @@ def test_a_stop_connected_to_a_walk_follows_its_desired_zmp(length, cycle):
     assert not np.any(second.info["start_zmp_shift_m"])
 
 
+@pytest.mark.parametrize("closing", [0.05, 0.1])
+def test_a_two_step_stop_connected_to_a_walk_follows_its_desired_zmp(closing):
+    """The planner's closing step (shorter than the walk's, towards where the path comes to
+    rest) and then the stopping step: the torso stops a step earlier than the executing plan
+    had it (0.56-0.98 mm mean, 4-7 mm max without the connection's bump). With it, the error
+    is what any connected plan has, and the desired ZMP still starts where the executing
+    one is."""
+    g, first, second = walk_pair(cycle=1.0, length=0.15)
+    c = connection_state(second)
+    stop = g.generate(c, forward_steps(c.feet, c.next_swing, 1, closing, 1.0, cfg=g.cfg))
+    assert len(stop.steps) == 2
+    assert stop.zmp_error.mean() < 0.2e-3, stop.zmp_error.mean()
+    assert stop.zmp_error.max() < 1e-3, stop.zmp_error.max()
+    shift = stop.info["start_zmp_shift_m"]
+    assert 1e-3 < np.hypot(*shift) < 0.02, shift
+    k = second.index_at(stop.t[0])
+    assert np.allclose(stop.zmp_desired[0], second.zmp_desired[k], atol=1e-6)
+
+
 def test_the_stops_zmp_shift_is_bounded():
     import dataclasses
 
