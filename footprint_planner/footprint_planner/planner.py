@@ -217,7 +217,7 @@ class FootprintPlanner:
         # A new step cycle starts with the second step. The first is the step the executing
         # trajectory already planned (its second), and the torso's position and velocity at
         # t2 carry that step's timing: retimed, its desired ZMP cannot be followed from them
-        # (0.6-1.5 mm mean model ZMP error, 10-20 mm at t2, for 0.8 <-> 1.4 s changes).
+        # (0.6-2.2 mm mean model ZMP error, 10-20 mm at t2, for changes within 0.7-2.0 s).
         first = cycle if standing else walked_cycle
         velocities = self.conditioner.step_velocities(t2, velocity, [first, cycle])
         previous = self._usable_previous(previous_first_landing, stance, standing, warnings)
