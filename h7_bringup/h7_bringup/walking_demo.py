@@ -712,6 +712,12 @@ def command_following_summary(mon, od):
     if len(mon.cmd_log) < 1 or od.shape[0] < 2:
         return {}
     times = np.array([c[0] for c in mon.cmd_log] + [mon.now])
+    if np.any(np.diff(times) < 0.0):
+        # A simulated clock that went back (another simulation's /clock on this domain, or a
+        # restarted simulator): there is no one command sequence to integrate.
+        return {"command_following": {
+            "error": f"simulated time went back during the run ({times.min():.3f} s after "
+                     f"{times.max():.3f} s): not computed"}}
     k0 = int(np.searchsorted(od[:, 0], times[0]))
     start = od[min(k0, od.shape[0] - 1)]
     yaw_meas = np.unwrap(od[k0:, 4])[-1]
