@@ -592,10 +592,10 @@ class PatternGenerator:
             # plan exactly.
             v = (3 * plan[m - 1] - 4 * plan[m - 2] + plan[m - 3]) / (2 * dt)
             a = (plan[m - 1] - 2 * plan[m - 2] + plan[m - 3]) / (dt * dt)
-            tt = (t[m:] - t[m - 1])[:, None]
-            d = self.cfg.transition_duration
-            fade = 1.0 - smoothstep5(tt / d) if d > 0 else 0.0
-            path[m:] = goal + (plan[m - 1] - goal + v * tt + 0.5 * a * tt * tt) * fade
+            rest = np.broadcast_to(goal, (t.size - m + 1, goal.shape[0]))
+            path[m:] = transition(t[m - 1:], plan[m - 1], v, a, rest,
+                                  self.cfg.transition_duration,
+                                  target_rates=(np.zeros_like(goal), np.zeros_like(goal)))[1:]
         return path
 
     def _initial_xy(self, t, conn, zmp_des, root_rot):

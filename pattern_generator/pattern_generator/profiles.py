@@ -40,26 +40,30 @@ def piecewise_smooth(t, knot_times, knot_values):
     return knot_values[i] + w * (knot_values[i + 1] - knot_values[i])
 
 
-def transition(t, start, start_velocity, start_acceleration, target, duration):
+def transition(t, start, start_velocity, start_acceleration, target, duration,
+               target_rates=None):
     """Blend from a moving start state into ``target`` (N, D) over ``duration`` [s].
 
-    The result equals ``target`` after ``duration``, and at t = 0 has exactly the given
+    The result equals ``target`` after ``duration``, and at t[0] has exactly the given
     position, velocity and acceleration (D,): it adds the start's difference from the target,
-    extrapolated to second order, faded out by 1 - smoothstep5.
+    extrapolated to second order, faded out by 1 - smoothstep5. ``target_rates``: the
+    target's (velocity, acceleration) at t[0] when known (a constant target: zeros), which
+    lets ``t`` have any number of samples; else they are differentiated from its first ones.
     """
     if duration <= 0:
         return target
-    dt = t[1] - t[0]
-    # Only the target's velocity and acceleration at t = 0 are used: second-order one-sided
-    # differences there read its first four samples, and the gradient of the first
-    # TRANSITION_HEAD gives exactly the values the whole array's would (at a fraction of the
-    # cost on long trajectories).
-    head = target[:TRANSITION_HEAD]
-    tv = np.gradient(head, dt, axis=0, edge_order=2)
-    ta = np.gradient(tv, dt, axis=0, edge_order=2)
+    if target_rates is None:
+        dt = t[1] - t[0]
+        # Only the target's velocity and acceleration at t = 0 are used: second-order
+        # one-sided differences there read its first four samples, and the gradient of the
+        # first TRANSITION_HEAD gives exactly the values the whole array's would (at a
+        # fraction of the cost on long trajectories).
+        head = target[:TRANSITION_HEAD]
+        tv = np.gradient(head, dt, axis=0, edge_order=2)
+        target_rates = (tv[0], np.gradient(tv, dt, axis=0, edge_order=2)[0])
     d0 = start - target[0]
-    d1 = start_velocity - tv[0]
-    d2 = start_acceleration - ta[0]
+    d1 = start_velocity - target_rates[0]
+    d2 = start_acceleration - target_rates[1]
     tt = t[:, None] - t[0]
     fade = 1.0 - smoothstep5(tt / duration)
     return target + (d0 + d1 * tt + 0.5 * d2 * tt * tt) * fade
