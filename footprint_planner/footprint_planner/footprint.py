@@ -95,11 +95,12 @@ class Stance:
 class Plan:
     """The planner's answer to one request.
 
-    ``footprints``: tuple of Footprint in landing order (3 when walking on, 1 = the stopping step
-    alone, 2 = a closing step and the stopping step, 0 = nothing to do); ``warnings``: tuple
-    of str, what was clamped or rejected (the node logs them, throttled); ``velocities``: the (vx, vy, yaw_rate) [m/s, rad/s] each moving step
-    realises after conditioning (empty for the stopping step); ``step_durations`` [s] of every
-    step, the stopping one included; ``step_cycle`` [s] the conditioned cycle used.
+    ``footprints``: tuple of Footprint in landing order (3 when walking on, 1 = the stopping
+    step alone, 2 = a closing step and the stopping step, 0 = nothing to do); ``warnings``:
+    tuple of str, what was clamped or rejected (the node logs them, throttled);
+    ``velocities``: the (vx, vy, yaw_rate) [m/s, rad/s] each moving step realises after
+    conditioning (empty for the stopping step); ``step_durations`` [s] of every step, the
+    stopping one included; ``step_cycle`` [s] the conditioned cycle used.
     """
 
     footprints: tuple

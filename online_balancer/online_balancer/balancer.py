@@ -5,11 +5,11 @@ Methods (named after their papers, SI units throughout):
 
 1. **State estimate** (no odometry needed): the centre of mass relative to each sole, from leg
    kinematics and the base's roll/pitch (the IMU's attitude fused with its gyro,
-   attitude_filter.py, when the gyro is given), measured (``q_meas``, IMU) and referenced (``q_ref``,
-   the attitude that makes the referenced stance sole flat, as every planned sole is). Their
-   difference, weighted by the measured vertical force of each foot, is the CoM error; its
-   derivative is low-passed; the DCM error is ``e + de/dt / omega`` (LIPM, omega =
-   sqrt(g / com_height)).
+   attitude_filter.py, when the gyro is given), measured (``q_meas``, IMU) and referenced
+   (``q_ref``, the attitude that makes the referenced stance sole flat, as every planned sole
+   is). Their difference, weighted by the measured vertical force of each foot, is the CoM
+   error; its derivative is low-passed; the DCM error is ``e + de/dt / omega`` (LIPM,
+   omega = sqrt(g / com_height)).
 2. **DCM feedback** (Englsberger et al. 2015; Caron et al., ICRA 2019): commanded ZMP =
    reference ZMP + ``dcm_gain`` x DCM error, expressed relative to each measured sole, so that
    feet that slipped from the plan carry the reference ZMP with them.
@@ -22,8 +22,8 @@ Methods (named after their papers, SI units throughout):
    length difference tracks the force shares (uneven floors, landing early or late). A foot
    the reference has just put on the ground and the commanded ZMP loads, but that carries
    nothing (it came down above a lower floor), is lowered at ``landing_speed`` until it
-   touches: the same length difference, moved at a fixed rate because nothing stiff closes that loop yet
-   (landing control).
+   touches: the same length difference, moved at a fixed rate because nothing stiff closes
+   that loop yet (landing control).
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
    referenced roll and pitch.
 
