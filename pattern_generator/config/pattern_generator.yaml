@@ -94,6 +94,10 @@ pattern_generator:
       # Largest shift of the desired ZMP [m] a one-step stop connected from walking adds
       # between t2 and its landing to take the walk's momentum (5-30 mm from 0.1-0.25 m/s).
       stop_zmp_shift_max: 0.04
+      # Largest shift of the desired ZMP [m] a plan connected inside a step adds between the
+      # connection and the end of the double support after its landing, to reach moved
+      # landings from the torso state there (2-22 mm for moves of 2-3 cm).
+      inside_step_zmp_shift_max: 0.03
       # Double support before the first step from standing [s].
       start_double_support: 0.8
       # Blend of torso height/posture and joints from the connection state [s].

@@ -53,6 +53,9 @@ class GeneratorConfig:
     #: rest is left as ZMP error. 5-30 mm from 0.1-0.25 m/s; the stance sole's half-width is
     #: 67 mm.
     stop_zmp_shift_max: float = 0.04
+    #: Largest shift [m] of the desired ZMP a plan connected inside a step may add between
+    #: the connection and the end of the double support after its landing (generator.py).
+    inside_step_zmp_shift_max: float = 0.03
     #: Double support before the first step when starting from standing [s].
     start_double_support: float = 0.8
     #: Time over which torso height/posture and arm joints blend from the connection state into

@@ -206,6 +206,15 @@ class PatternGenerator:
         # mm for the whole first single support, inside the narrow stance sole, and the
         # 10-minute soak fell 3 s after one (0.72 -> 1.98 s with 1.4 kg in the hands). The
         # planner instead starts a new cycle with a plan's second step.
+        # A plan connected inside a step (regeneration) whose landings moved has the same
+        # problem in single support: the torso's position and velocity there carry the
+        # executing plan's landings, and the pendulum cannot reach the moved ones on the
+        # stance sole's ZMP alone (a 3 cm move 0.64 s into a 1 s step: 1.7 mm mean, 15 mm
+        # max at the connection, as in the demo's re-plans after a command change). Its
+        # desired ZMP adds the same bump7 from the connection to the end of the double support
+        # after the landing, bounded by inside_step_zmp_shift_max: 0.10-0.14 mm mean with a
+        # shift of 2-22 mm on the stance sole (test_pg_inside_step), and next to nothing
+        # when the landings stay.
         # A connection made while the executing trajectory's own bump is under way (in the
         # double support from standing: regeneration) carries the rest of that bump as it
         # was solved (``carried``): without it the desired ZMP jumped by it at the
@@ -232,10 +241,17 @@ class PatternGenerator:
             profiles[0] = bump7((te - begin) / (t[-1] - begin))
         stop_bump = (hold and not connection.standing and len(steps) <= STOP_PLAN_STEPS
                      and len(tl.phases) > 1 and tl.phases[0].kind == "double")
+        inside_bump = (hold and not connection.standing and len(tl.phases) > 1
+                       and tl.phases[0].kind == "single")
+        bump_limit = None
         if hold and connection.standing:
             profiles.append(bump7(te / tl.phases[0].end))
         elif stop_bump:
             profiles.append(bump7(te / tl.phases[1].end))
+            bump_limit = cfg.stop_zmp_shift_max
+        elif inside_bump:
+            profiles.append(bump7(te / tl.phases[1].end))
+            bump_limit = cfg.inside_step_zmp_shift_max
         profiles = np.column_stack(profiles)
         shift = np.zeros((profiles.shape[1], 2))  # (P, 2) [m]
         root_rot_e, q_e = held(root_rot), held(q)
@@ -286,8 +302,8 @@ class PatternGenerator:
                                             alpha=alpha, weights=weight)
                 root_xy = root_xy + x_e[:n]
                 shift = shift + s_e
-                if stop_bump:
-                    shift[1] = _clamp_norm(shift[1], cfg.stop_zmp_shift_max)
+                if bump_limit is not None:
+                    shift[1] = _clamp_norm(shift[1], bump_limit)
             else:
                 root_xy = root_xy + solve_correction(k[:n], e[:n], dt, fixed,
                                                      alpha=alpha[:n])

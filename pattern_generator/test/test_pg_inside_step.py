@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+import h7_description as h7
 from pattern_generator.connection import anchored_to, connection_state
 from pattern_generator.errors import InvalidFootprint
 from pattern_generator.footprints import Footprint, Step, other
@@ -170,3 +171,51 @@ def test_a_connection_early_in_the_start_carries_the_starts_zmp_bump():
     c, s = math.cos(math.radians(1.0)), math.sin(math.radians(1.0))
     np.testing.assert_allclose(moved.zmp_shift, conn.zmp_shift @ np.array([[c, -s], [s, c]]).T,
                                atol=1e-15)
+
+
+@pytest.mark.parametrize("share, shift", [(0.3, (0.03, 0.0)), (0.7, (0.03, 0.0)),
+                                          (0.7, (-0.03, 0.0)), (0.7, (0.0, 0.02))])
+def test_a_moved_landing_follows_its_desired_zmp_with_a_bounded_shift(walk, share, shift):
+    """The torso inside a step carries the executing plan's landings: moved late in the
+    single support, its desired ZMP alone left 1.1-1.7 mm mean, 10-15 mm max at the
+    connection. The connection's bump on the stance sole takes it."""
+    gen, traj = walk
+    tc = _inside(traj, share)
+    conn, new, _ = _regenerate(gen, traj, tc, shift)
+    assert new.zmp_error.mean() < 0.3e-3, new.zmp_error.mean()
+    assert new.zmp_error.max() < 1.5e-3, new.zmp_error.max()
+    bump = new.info["start_zmp_shift_m"]
+    assert 1e-3 < np.hypot(*bump) <= gen.cfg.inside_step_zmp_shift_max + 1e-12, bump
+    # 0 at the connection: the desired ZMP starts where the executing one is.
+    k = traj.index_at(tc)
+    np.testing.assert_allclose(new.zmp_desired[0], traj.zmp_desired[k], atol=1e-9)
+    # Until the landing the desired ZMP stays on the stance sole, 3 cm inside its edges.
+    sup = other(conn.swing.side)
+    m = conn.swing.path.shape[0]
+    f = new.soles[sup][0]
+    c, s = math.cos(f[3]), math.sin(f[3])
+    d = new.zmp_desired[:m] - f[:2]
+    local = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+    g = h7.leg_geometry()
+    half = np.array([g.sole_length, g.sole_width]) / 2 - 0.03
+    assert (np.abs(local) <= half).all(), np.abs(local).max(axis=0)
+    assert validate(new, ValidationMargins()).ok
+
+
+def test_the_same_landing_adds_next_to_no_shift(walk):
+    gen, traj = walk
+    _, new, _ = _regenerate(gen, traj, _inside(traj, 0.7))
+    assert np.hypot(*new.info["start_zmp_shift_m"]) < 1e-3
+
+
+def test_the_inside_step_shift_is_bounded(walk):
+    import dataclasses
+
+    from pattern_generator.config import GeneratorConfig
+    from pattern_generator.generator import PatternGenerator
+
+    gen, traj = walk
+    g = PatternGenerator(dataclasses.replace(GeneratorConfig(), inside_step_zmp_shift_max=0.005))
+    _, new, _ = _regenerate(g, traj, _inside(traj, 0.7), (0.03, 0.0))
+    assert np.hypot(*new.info["start_zmp_shift_m"]) == pytest.approx(0.005, abs=1e-9)
+    assert new.zmp_error.mean() > 0.5e-3        # the rest stays as error
