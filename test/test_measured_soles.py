@@ -85,7 +85,10 @@ class Recorder:
         return stamp.sec * 1_000_000_000 + stamp.nanosec
 
     def _on_footprints(self, msg):
-        self.footprints[self._ns(msg.header.stamp)] = msg
+        # The first answer to each plan request. A re-plan inside a step (the manager's
+        # regeneration_period) asks with that step's planner time, so its footprints come
+        # with the same stamp.
+        self.footprints.setdefault(self._ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -173,6 +176,11 @@ def test_a_stance_sole_turned_and_slid_on_the_floor_is_planned_from_where_it_is(
     assert key in system.mon.accepted_starts, "the walk from the measured soles was not taken"
     t_land, side, *planned = system.mon.landing_poses[key][0]
     assert side == swing_side and np.allclose(planned, first, atol=1e-9)
+    # The re-plans of that step inside it, anchored on the measured support sole, move the
+    # landing by millimetres at most (the command is constant).
+    (executed,) = [lp for lp in system.mon.executed_landings() if abs(lp[0] - t_land) < 1e-6]
+    assert executed[1] == swing_side, executed
+    assert np.hypot(*(np.array(executed[2:4]) - first[:2])) < 0.005, (executed, first)
     landed = hook.truth_at(t_land + 0.1)[swing_side]
     assert np.hypot(*(landed[:2] - first[:2])) < 0.01, (landed, first)
     # The walk then continued over connected trajectories re-anchored on the measured soles:

@@ -50,9 +50,14 @@ def test_generator_zmp_error_with_the_load(summary):
         assert t["zmp_error_mean_mm"] <= ZMP_MEAN_MM, t
         assert t["zmp_error_max_mm"] <= ZMP_MAX_MM, t
     # The switch transients are reported; they stay bounded (the connection state was
-    # planned for the other mass, its first samples are held fixed).
-    for tr in pg["switch"]["trajectories"]:
+    # planned for the other mass, its first samples are held fixed). The re-plans inside the
+    # switch's first step (regeneration_period) start from its state and carry what is left
+    # of its transient: less than the switch itself.
+    for tr in pg["switch"]["trajectories"] + pg["switch_settling"]["trajectories"]:
         assert tr["zmp_error_max_mm"] < 50.0, tr
+    if pg["switch_settling"]["count"]:
+        assert (pg["switch_settling"]["zmp_error_mean_mm_max"]
+                < pg["switch"]["zmp_error_mean_mm_max"]), pg
 
 
 def _steps(feet, first, length=0.1, n=3, single=0.64, double=0.16):

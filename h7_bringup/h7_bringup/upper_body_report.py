@@ -226,17 +226,25 @@ def arm_tracking(windows, scenario, executed_t, executed_q, measured_t, measured
 
 def payload_generation(generation):
     """Generator ZMP errors [mm] of the trajectories it accepted, split into those with and
-    without a payload, and those at a payload switch (whose payload differs from the one of
-    the trajectory they continue: the connection state was planned for the other mass)."""
+    without a payload, those at a payload switch (whose payload differs from the one of the
+    trajectory they continue: the connection state was planned for the other mass), and the
+    switch's settling: re-plans inside the switch's first step (they start before its
+    ``next_connection_time``), which continue its transient from the switch's state."""
     by_id = {g["trajectory_id"]: g for g in generation}
-    groups = {"with_payload": [], "without_payload": [], "switch": []}
-    for g in generation:
+    groups = {"with_payload": [], "without_payload": [], "switch": [], "switch_settling": []}
+    settling_until = {}     # trajectory id -> end of the switch's first step [s]
+    for g in sorted(generation, key=lambda g: g["start_time"]):
         if g.get("validation") not in ("ok", ""):
             continue
         prev = by_id.get(g.get("connected_to", ""))
         before = prev["payload_kg"] if prev is not None else 0.0
+        until = settling_until.get(g.get("connected_to", ""), -math.inf)
         if abs(before - g["payload_kg"]) > 1e-6:
             groups["switch"].append(g)
+            settling_until[g["trajectory_id"]] = g.get("next_connection_time", -math.inf)
+        elif g["start_time"] < until - 1e-6:
+            groups["switch_settling"].append(g)
+            settling_until[g["trajectory_id"]] = until
         elif g["payload_kg"] > 0:
             groups["with_payload"].append(g)
         else:

@@ -366,6 +366,7 @@ class Monitor(Node):
                 except (KeyError, ValueError):
                     continue
                 g["start_time"] = float(values.get("start_time", "nan"))
+                g["next_connection_time"] = float(values.get("next_connection_time", "nan"))
                 g["payload_kg"] = float(values.get("payload_kg", "0") or 0.0)
                 g["arm_posture"] = values.get("arm_posture", "")
                 g["trajectory_id"] = values.get("trajectory_id", "")
