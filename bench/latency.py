@@ -9,8 +9,8 @@ The planner plans from the command in force when the generator's plan request re
 (a) is the time to the next plan request after the change; (b) is the start time t2 of the
 first accepted trajectory planned after the change (where it takes over and its first step
 carries the new command). The paper's bound: one step cycle plus the generation budget.
-``--regeneration-period`` sets the trajectory manager's ``regeneration_period`` (default 0:
-once per step, as in the paper).
+``--regeneration-period`` sets the trajectory manager's ``regeneration_period`` (default: the
+manager's, 0.2 s; 0: once per step, as in the paper).
 """
 
 import argparse
@@ -24,6 +24,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from system_probe import run_system  # noqa: E402
+
+from trajectory_manager.params import ScheduleParams  # noqa: E402
 
 BUDGET = 0.25
 
@@ -71,7 +73,8 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--png", default=None)
     parser.add_argument("--json", action="store_true")
-    parser.add_argument("--regeneration-period", type=float, default=0.0)
+    parser.add_argument("--regeneration-period", type=float,
+                        default=ScheduleParams.regeneration_period)
     args = parser.parse_args(argv)
     schedule, duration = schedule_for(args.seed, args.changes)
     probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"),

@@ -16,8 +16,8 @@ trajectory_manager:
     tick: 0.001
     # [s] while walking, also ask for a trajectory connecting inside the executing step this
     # often (a command or the measured soles reach the footprints sooner); 0: once per step,
-    # at its t2, as in the paper (the default; README "Regeneration inside a step").
-    regeneration_period: 0.0
+    # at its t2, as in the paper (README "Regeneration inside a step").
+    regeneration_period: 0.2
 
     # --- acceptance of a generated trajectory (docs/interfaces.md behaviour contract) ---
     # [s] a start time this close to a requested t2 matches it.

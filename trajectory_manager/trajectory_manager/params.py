@@ -33,13 +33,14 @@ class ScheduleParams:
     standing_request_period [s]: request period while standing still (t2 = now + budget).
     tick [s]: servo period; standing t2 are rounded up to a whole tick so splices fall on ticks.
     regeneration_period [s]: while walking, also request a trajectory connecting inside the
-        executing step this often (0: once per step, at its t2, as in the paper).
+        executing step this often (issue 17's 0.2 s; 0: once per step, at its t2, as in the
+        paper).
     """
 
     generation_budget: float = 0.25
     standing_request_period: float = 0.25
     tick: float = 0.001
-    regeneration_period: float = 0.0
+    regeneration_period: float = 0.2
 
     def validate(self):
         _require_positive(self, "generation_budget", "standing_request_period", "tick")
