@@ -49,15 +49,18 @@ def schedule_for(seed, changes, period=(3.0, 5.0)):
 
 def measure(probe):
     plans = np.array([r[0] for r in probe.footprints]) if probe.footprints else np.zeros(0)
-    plan_t2 = [r[1] for r in probe.requests_plan]
-    plan_at = [r[0] for r in probe.requests_plan]
+    asked = np.array([r[0] for r in probe.requests_plan]) if probe.requests_plan else np.zeros(0)
     accepted = sorted(s for _, s in probe.accepted)
     rows = []
     for tc, cmd in probe.changes[1:]:
-        a = plans[plans > tc]
+        # The first footprints answering a plan request made after the change.
+        first_ask = asked[asked > tc]
+        a = plans[plans >= first_ask[0]] if first_ask.size else np.zeros(0)
         lat_a = float(a[0] - tc) if a.size else None
-        # First accepted trajectory whose plan was requested after the change.
-        starts = [t2 for at, t2 in zip(plan_at, plan_t2) if at > tc
+        # First accepted trajectory whose generation was requested after the change (by its
+        # connection time t2: a plan request inside a step is stamped with that step's
+        # planner time instead).
+        starts = [t2 for at, t2 in probe.requests_generation if at > tc
                   and any(abs(t2 - s) < 1e-6 for s in accepted)]
         lat_b = float(min(starts) - tc) if starts else None
         rows.append({"time": tc, "step_cycle": cmd[3], "footprint_latency_s": lat_a,

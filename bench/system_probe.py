@@ -14,6 +14,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry, Path
+from std_msgs.msg import Header
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -41,7 +42,8 @@ class Probe(Node):
         self.footprints = []          # (sim time of arrival, request t2)
         self.accepted = []            # (sim arrival, start_time)
         self.generation = []          # (start_time, trajectory_id, connected_to)
-        self.requests_plan = []       # (sim time, t2) plan requests seen
+        self.requests_plan = []       # (sim time, stamp) plan requests seen
+        self.requests_generation = []  # (sim time, t2) generation requests seen
         self.changes = []             # (sim time, command)
         self.odom = []
         self._last = None
@@ -52,6 +54,8 @@ class Probe(Node):
         self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diag, 100)
         self.create_subscription(Path, "/walking/footprints", self._on_fp, 10)
         self.create_subscription(Path, "/walking/plan_request", self._on_plan_request, 10)
+        self.create_subscription(Header, "/walking/generation_request",
+                                 self._on_generation_request, 10)
         self.create_subscription(Odometry, "/odom", self._on_odom, 50)
         self.create_timer(0.02, self._on_timer)
 
@@ -76,6 +80,9 @@ class Probe(Node):
 
     def _on_plan_request(self, msg):
         self.requests_plan.append((self.now, self._t(msg.header.stamp)))
+
+    def _on_generation_request(self, msg):
+        self.requests_generation.append((self.now, self._t(msg.stamp)))
 
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -112,7 +119,8 @@ def run_system(schedule, duration, out_dir, sim_params=None, manager_params=None
     """Run the 4 walking nodes for ``duration`` [s] of simulated script time; returns the
     Probe (already shut down, its records kept) and the wall time [s] of the script."""
     os.makedirs(out_dir, exist_ok=True)
-    domain = private_domain_id()
+    # A caller's ROS_DOMAIN_ID is kept (a test session's, or one chosen beside other runs).
+    domain = int(os.environ.get("ROS_DOMAIN_ID") or private_domain_id())
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     specs = []
