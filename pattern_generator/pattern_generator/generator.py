@@ -212,9 +212,9 @@ class PatternGenerator:
         # stance sole's ZMP alone (a 3 cm move 0.64 s into a 1 s step: 1.7 mm mean, 15 mm
         # max at the connection, as in the demo's re-plans after a command change). Its
         # desired ZMP adds the same bump7 from the connection to the end of the double support
-        # after the landing, bounded by inside_step_zmp_shift_max: 0.10-0.14 mm mean with a
-        # shift of 2-22 mm on the stance sole (test_pg_inside_step), and next to nothing
-        # when the landings stay.
+        # after the landing, bounded (with what it carries) by inside_step_zmp_shift_max:
+        # 0.10-0.14 mm mean with a shift of 2-22 mm on the stance sole (test_pg_inside_step),
+        # and next to nothing when the landings stay.
         # A connection made while the executing trajectory's own bump is under way (in the
         # double support from standing: regeneration) carries the rest of that bump as it
         # was solved (``carried``): without it the desired ZMP jumped by it at the
@@ -251,7 +251,11 @@ class PatternGenerator:
             bump_limit = cfg.stop_zmp_shift_max
         elif inside_bump:
             profiles.append(bump7(te / tl.phases[1].end))
-            bump_limit = cfg.inside_step_zmp_shift_max
+            # The bound is on the sum with what is carried: re-plans every 0.2 s while the
+            # command ramps move the landings the same way each time, and their bumps added
+            # up past the stance sole's edge (a fall in the exact-model soak).
+            carried_peak = float(np.hypot(carried[:, 0], carried[:, 1]).max()) if n else 0.0
+            bump_limit = max(0.0, cfg.inside_step_zmp_shift_max - carried_peak)
         profiles = np.column_stack(profiles)
         shift = np.zeros((profiles.shape[1], 2))  # (P, 2) [m]
         root_rot_e, q_e = held(root_rot), held(q)

@@ -219,3 +219,17 @@ def test_the_inside_step_shift_is_bounded(walk):
     _, new, _ = _regenerate(g, traj, _inside(traj, 0.7), (0.03, 0.0))
     assert np.hypot(*new.info["start_zmp_shift_m"]) == pytest.approx(0.005, abs=1e-9)
     assert new.zmp_error.mean() > 0.5e-3        # the rest stays as error
+
+
+def test_shifts_of_successive_re_plans_stay_bounded_together(walk):
+    """Re-plans every 0.2 s while a command ramps move the landings the same way each time:
+    each carries the rest of the one before, and the sum is bounded, not each part."""
+    gen, traj = walk
+    limit = gen.cfg.inside_step_zmp_shift_max
+    _, first, _ = _regenerate(gen, traj, _inside(traj, 0.55), (0.03, 0.0))
+    _, second, _ = _regenerate(gen, first, _inside(traj, 0.8), (0.03, 0.0))
+    assert np.hypot(*first.zmp_shift.T).max() > 0.005
+    assert np.hypot(*second.zmp_shift.T).max() <= limit + 1e-9
+    # And the bump is 0 at each connection: the desired ZMP continues.
+    k = first.index_at(second.t[0])
+    np.testing.assert_allclose(second.zmp_desired[0], first.zmp_desired[k], atol=1e-9)
