@@ -16,8 +16,13 @@ trajectory_manager:
     tick: 0.001
     # [s] while walking, also ask for a trajectory connecting inside the executing step this
     # often (a command or the measured soles reach the footprints sooner); 0: once per step,
-    # at its t2, as in the paper (README "Regeneration inside a step").
-    regeneration_period: 0.2
+    # at its t2, as in the paper (the default; 0.2 s is not the default yet: README
+    # "Regeneration inside a step").
+    regeneration_period: 0.0
+    # [s] how far ahead a request inside a step connects (its t2 - t1), at most
+    # generation_budget: re-plans can go on until regeneration_budget + generation_budget
+    # before the step's t2; an answer later than its t2 changes nothing.
+    regeneration_budget: 0.15
 
     # --- acceptance of a generated trajectory (docs/interfaces.md behaviour contract) ---
     # [s] a start time this close to a requested t2 matches it.

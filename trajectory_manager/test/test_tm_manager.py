@@ -300,7 +300,7 @@ def test_a_refused_or_rejected_update_inside_a_step_leaves_the_executing_traject
             sim.run_until(sim.now + TICK)
         t_issue, r = sim.requests[-1]
         assert r.connected_to == "g1" and r.t2 < 1.25 - 0.25 + 1e-9
-        assert r.t2 >= t_issue + 0.25 - 1e-9
+        assert r.t2 >= t_issue + ScheduleParams.regeneration_budget - 1e-9
         return r
 
     r1 = next_inside()

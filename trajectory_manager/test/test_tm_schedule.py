@@ -70,7 +70,7 @@ def test_walking_phase():
 
 
 def test_regeneration_asks_inside_the_step_on_samples_and_never_overlaps_the_step_request():
-    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.2)
+    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.2, regeneration_budget=0.25)
     sched = RequestScheduler(p)
     tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.02)
     issued = []
@@ -117,3 +117,30 @@ def test_a_stop_is_not_regenerated():
     stop = arm_bump_trajectory("s", 1.0, duration=1.5, next_connection_time=2.5, dt=0.02)
     issued = _run(sched, stop, 1.0, 2.5)
     assert [round(r.t2, 6) for _, r in issued] == [2.5]
+
+
+def test_a_shorter_regeneration_budget_asks_later_into_the_step():
+    """regeneration_budget 0.15 s: re-plans connect 0.15 s ahead, so they go on until
+    0.4 s before the step's t2 (0.25 s: until 0.5 s before), still never overlapping the
+    step's own request."""
+    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.2, regeneration_budget=0.15)
+    sched = RequestScheduler(p)
+    tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.01)
+    out = []
+    for k in range(1000):
+        now = round(1.0 + k * TICK, 9)
+        req = sched.due(now, tail)
+        if req is not None:
+            out.append((now, req))
+            req.state = req.state.ACCEPTED
+    assert [round(t, 3) for t, _ in out] == [1.0, 1.2, 1.4, 1.6, 1.75]
+    for t, r in out[:-1]:
+        assert r.t2 >= t + 0.15 - 1e-9 and r.t2 <= 2.0 - 0.25 + 1e-9
+    assert out[-1][1].t2 == pytest.approx(2.0)
+
+
+def test_a_regeneration_budget_longer_than_the_generation_budget_is_refused():
+    from trajectory_manager.errors import InvalidParameter
+
+    with pytest.raises(InvalidParameter):
+        ScheduleParams(generation_budget=0.25, regeneration_budget=0.3).validate()

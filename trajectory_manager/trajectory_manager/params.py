@@ -33,18 +33,28 @@ class ScheduleParams:
     standing_request_period [s]: request period while standing still (t2 = now + budget).
     tick [s]: servo period; standing t2 are rounded up to a whole tick so splices fall on ticks.
     regeneration_period [s]: while walking, also request a trajectory connecting inside the
-        executing step this often (issue 17's 0.2 s; 0: once per step, at its t2, as in the
-        paper).
+        executing step this often (0, the default: once per step, at its t2, as in the paper;
+        issue 17 asks for 0.2 s, which is not the default yet: README "Regeneration inside a
+        step").
+    regeneration_budget [s]: how far ahead a request inside a step connects (its t2 - t1),
+        at most generation_budget. Shorter than the paper's 250 ms so that re-plans can go on
+        later into the step (schedule.py); a late answer changes nothing (the executing
+        trajectory runs on).
     """
 
     generation_budget: float = 0.25
     standing_request_period: float = 0.25
     tick: float = 0.001
-    regeneration_period: float = 0.2
+    regeneration_period: float = 0.0
+    regeneration_budget: float = 0.15
 
     def validate(self):
-        _require_positive(self, "generation_budget", "standing_request_period", "tick")
+        _require_positive(self, "generation_budget", "standing_request_period", "tick",
+                          "regeneration_budget")
         _require_non_negative(self, "regeneration_period")
+        if self.regeneration_budget > self.generation_budget:
+            raise InvalidParameter("regeneration_budget", self.regeneration_budget,
+                                   f"at most generation_budget ({self.generation_budget})")
         return self
 
 

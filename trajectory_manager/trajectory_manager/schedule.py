@@ -6,11 +6,14 @@ one has ended): a request every ``standing_request_period`` with t2 = now + budg
 a servo tick. Exactly one request per t2. No request while the feedback watchdog is tripped.
 
 Regeneration inside a step (``regeneration_period`` > 0): while the chain tail executes, a
-request every period for t2 = its first sample at least ``generation_budget`` ahead, with no
-other request open, and only while that t2 comes before the tail's own request is due
+request every period for t2 = its first sample at least ``regeneration_budget`` ahead, with
+no other request open, and only while that t2 comes before the tail's own request is due
 (t2 <= next_connection_time - generation_budget): so an answer inside the step has come or
-expired before the per-step request goes out, and accepting one never cancels the other. A
-stop (a trajectory whose next connection is its end) is not re-planned.
+expired before the per-step request goes out, and accepting one never cancels the other.
+The shorter budget keeps re-plans going later into the step: with 1 s steps and 0.25 s for
+both, the last one went out 0.5 s before the step's t2, and the 0.35 s until the step's own
+request was where a command change waited longest. A stop (a trajectory whose next
+connection is its end) is not re-planned.
 """
 
 import enum
@@ -123,7 +126,7 @@ class RequestScheduler:
                 and now - self._last_regeneration < p.regeneration_period - 1e-9):
             return None
         times = tail.times
-        ahead = times[times >= now + p.generation_budget - 1e-9]
+        ahead = times[times >= now + p.regeneration_budget - 1e-9]
         if ahead.size == 0 or ahead[0] > tail.next_connection_time - p.generation_budget + 1e-9:
             return None
         req = self._issue(float(ahead[0]), tail.trajectory_id, now)
