@@ -10,7 +10,7 @@ The planner plans from the command in force when the generator's plan request re
 first accepted trajectory planned after the change (where it takes over and its first step
 carries the new command). The paper's bound: one step cycle plus the generation budget.
 ``--regeneration-period`` sets the trajectory manager's ``regeneration_period`` (default: the
-manager's, 0.2 s; 0: once per step, as in the paper).
+manager's, 0: once per step, as in the paper).
 """
 
 import argparse
@@ -25,6 +25,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from system_probe import run_system  # noqa: E402
 
+from h7_bringup.walking_demo import domain_id_arg  # noqa: E402
 from trajectory_manager.params import ScheduleParams  # noqa: E402
 
 BUDGET = 0.25
@@ -78,10 +79,13 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--regeneration-period", type=float,
                         default=ScheduleParams.regeneration_period)
+    parser.add_argument("--domain-id", type=domain_id_arg, default=None,
+                        help="ROS_DOMAIN_ID for the run (default: a random one in 1..100)")
     args = parser.parse_args(argv)
     schedule, duration = schedule_for(args.seed, args.changes)
     probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"),
-                             manager_params={"regeneration_period": args.regeneration_period})
+                             manager_params={"regeneration_period": args.regeneration_period},
+                             domain_id=args.domain_id)
     rows = measure(probe)
     a = [r["footprint_latency_s"] for r in rows if r["footprint_latency_s"] is not None]
     b = [r["motion_latency_s"] for r in rows if r["motion_latency_s"] is not None]

@@ -44,8 +44,8 @@ from std_msgs.msg import String
 from h7_bringup.launch import WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
 from h7_bringup.progress import ProgressLine
 from h7_bringup.start_gate import start_simulation
-from h7_bringup.walking_demo import (FEEDBACK, Monitor, Segment, recorder_spec, sim_param,
-                                        sim_params, summarize)
+from h7_bringup.walking_demo import (FEEDBACK, Monitor, Segment, domain_id_arg, node_param,
+                                        recorder_spec, sim_param, sim_params, summarize)
 
 #: Arm presets the random teleop picks from (one unknown name: must be ignored).
 ARM_PRESETS = ("arms_down", "arms_forward", "right_hand_raised", "carrying", "no_such_preset")
@@ -363,10 +363,10 @@ def _percentiles(values):
 
 
 def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print,
-        progress=None):
+        progress=None, domain_id=None):
     """Run ``scenario`` with ``hook`` (see System.spin); returns the summary dict (also in
     ``out_dir/summary.json``). ``progress``: a ProgressLine (default: on stderr, shown on a
-    terminal only)."""
+    terminal only); ``domain_id``: the ROS_DOMAIN_ID (default: a random private one)."""
     if progress is None:
         progress = ProgressLine("soak", sum(s.duration for s in scenario))
 
@@ -377,7 +377,7 @@ def run(scenario, out_dir, extra_params=None, record=False, hook=None, log=print
             progress.update(sysm.script_time, sysm.mon.planned_steps(end=sysm.mon.now),
                             int(sysm.mon.fell))
 
-    with System(scenario, out_dir, extra_params, record, log=log) as sysm:
+    with System(scenario, out_dir, extra_params, record, log=log, domain_id=domain_id) as sysm:
         interrupted = False
         try:
             finished = sysm.spin(hook=step)
@@ -436,6 +436,11 @@ def main(argv=None):
     parser.add_argument("--sim-param", action="append", default=[], type=sim_param,
                         metavar="NAME=VALUE", help="set an h7_sim_bridge parameter (repeat), "
                         "e.g. balancer.posture_gain=1.0")
+    parser.add_argument("--param", action="append", default=[], type=node_param,
+                        metavar="NODE:NAME=VALUE", help="set any walking node's parameter "
+                        "(repeat), e.g. trajectory_manager:regeneration_period=0.0")
+    parser.add_argument("--domain-id", type=domain_id_arg, default=None,
+                        help="ROS_DOMAIN_ID for the run (default: a random one in 1..100)")
     args = parser.parse_args(argv)
     signal.signal(signal.SIGTERM, _interrupt)
     scenario = random_scenario(args.minutes, args.seed)
@@ -444,7 +449,10 @@ def main(argv=None):
     log = (lambda *a: print(*a, file=sys.stderr)) if args.json else print
     params = sim_params(args.feedback, args.model_error, args.seed)
     params["h7_sim_bridge"].update(dict(args.sim_param))
-    summary = run(scenario, args.out, params, record=args.record, log=log)
+    for node, name, value in args.param:
+        params.setdefault(node, {})[name] = value
+    summary = run(scenario, args.out, params, record=args.record, log=log,
+                  domain_id=args.domain_id)
     summary["seed"] = args.seed
     out = {k: summary.get(k) for k in SOAK_KEYS}
     out.update({"seed": args.seed, "feedback": args.feedback, "model_error": args.model_error,

@@ -115,12 +115,11 @@ class Probe(Node):
 
 
 def run_system(schedule, duration, out_dir, sim_params=None, manager_params=None,
-               timeout_factor=8.0):
+               timeout_factor=8.0, domain_id=None):
     """Run the 4 walking nodes for ``duration`` [s] of simulated script time; returns the
     Probe (already shut down, its records kept) and the wall time [s] of the script."""
     os.makedirs(out_dir, exist_ok=True)
-    # A caller's ROS_DOMAIN_ID is kept (a test session's, or one chosen beside other runs).
-    domain = int(os.environ.get("ROS_DOMAIN_ID") or private_domain_id())
+    domain = domain_id if domain_id is not None else private_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     specs = []

@@ -51,6 +51,9 @@ from walking_common.messages import yaw_from_quaternion
 
 from . import upper_body_report as ubr
 from .launch import RECORDER_ENV, WALKING_NODES, NodeGroup, NodeSpec, private_domain_id
+
+#: The largest ROS_DOMAIN_ID whose Fast DDS ports fit in UDP's range.
+MAX_DOMAIN_ID = 232
 from .progress import ProgressLine
 from .start_gate import start_simulation
 
@@ -801,6 +804,18 @@ def node_param(text):
     return (node.strip(),) + sim_param(rest)
 
 
+def domain_id_arg(text):
+    """A ``--domain-id`` value: a ROS_DOMAIN_ID in 0..232 (Fast DDS's UDP port range; 0-101
+    stay clear of Linux's ephemeral ports)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 0 <= value <= MAX_DOMAIN_ID:
+        raise argparse.ArgumentTypeError(f"a ROS_DOMAIN_ID is 0..{MAX_DOMAIN_ID}, got {value}")
+    return value
+
+
 def sim_params(feedback="sole", model_error="none", seed=0):
     """extra_params for run(): the robot-side ``feedback`` (FEEDBACK) and the simulator's
     model error preset (h7_sim_bridge.model_error.PRESETS) with its seed. The balancer is told
@@ -963,6 +978,9 @@ def main(argv=None):
                         "(default 8765)")
     parser.add_argument("--view", action="store_true",
                         help="show the run in a browser (meshcat; the address is printed)")
+    parser.add_argument("--domain-id", type=domain_id_arg, default=None,
+                        help="ROS_DOMAIN_ID for the run (default: a random one in 1..100; "
+                             "choose one of your own beside other runs)")
     args = parser.parse_args(argv)
     scenario, modules = VARIANTS[args.variant]
     if args.commands:
@@ -979,7 +997,7 @@ def main(argv=None):
         params.setdefault(node, {})[name] = value
     summary = run(scenario, args.out, record=not args.no_record or args.video, gui=args.gui,
                   modules=modules, video=args.video, live_port=args.live, view=args.view,
-                  extra_params=params)
+                  extra_params=params, domain_id=args.domain_id)
     keys = ("fell", "steps_walked", "distance_m", "yaw_rad", "updates_accepted",
             "updates_rejected", "zmp_desired_vs_measured_rms_mm", "zmp_inside_support_share",
             "generation_time_ms_max", "real_time_factor", "video")
