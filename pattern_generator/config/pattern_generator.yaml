@@ -49,6 +49,9 @@ pattern_generator:
     # [m], [rad] a correction larger than this is not used (planned soles, warning).
     max_sole_correction: 0.25
     max_sole_correction_yaw: 0.5
+    # [m/s^2] a landing re-planned inside its step moves from the executing one by at most
+    # what the swing foot can still add at this acceleration before its vertical landing.
+    inside_step_swing_accel_max: 4.0
     # Test hooks: hold results back until t2 + debug_publish_delay [s] (makes them late), and
     # fail validation on purpose. Off in normal use.
     debug_publish_delay: 0.0

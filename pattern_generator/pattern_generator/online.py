@@ -6,7 +6,7 @@ Times are sim time [s]; footprint plans are [(footprints.Footprint, landing time
 """
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -14,7 +14,7 @@ import h7_description as h7
 
 from .errors import PatternGeneratorError
 from .footprints import Step
-from .gait import stopping_step
+from .gait import LATE_MOVE, stopping_step
 from .generator import standing_state
 from .kinematics import forward_kinematics, load_robot_model
 from .rotations import matrix_to_rpy
@@ -76,6 +76,12 @@ class NodeSettings:
     measured_soles_max_age: float = 0.4
     max_sole_correction: float = 0.25
     max_sole_correction_yaw: float = 0.5
+    #: A landing re-planned inside its step moves from the executing one by at most what the
+    #: swing foot can still add at this acceleration [m/s^2] before its vertical landing
+    #: (online.limited_landing_move); the planner's own bound (first_landing_max_shift) is
+    #: per re-plan, and re-plans every 0.2 s added up to 15 cm, the last 4 cm of it 0.2 s
+    #: before the touch-down.
+    inside_step_swing_accel_max: float = 4.0
     #: Test hooks: hold every result back until sim time t2 + debug_publish_delay [s] (> 0 makes
     #: it late), and fail validation on purpose.
     debug_publish_delay: float = 0.0
@@ -166,6 +172,31 @@ def retimed(footprints, landing_time):
     was going to)."""
     shift = landing_time - footprints[0][1]
     return [(fp, t + shift) for fp, t in footprints]
+
+
+#: Peak acceleration of smoothstep5 over a unit move in unit time (10 / sqrt(3)).
+SMOOTHSTEP5_PEAK_ACCEL = 10.0 / math.sqrt(3.0)
+
+
+def limited_landing_move(footprints, swing, vertical_share, accel_max):
+    """A plan re-planned inside a step (``footprints`` [(Footprint, landing time [s])], the
+    first the swinging foot's) with its landing's move from the executing one
+    (``swing.landing``) limited to what the swing foot can still add at ``accel_max``
+    [m/s^2]: the move runs along smoothstep5 until the vertical landing begins (or the
+    touch-down, gait.LATE_MOVE), so over a time T it needs 5.77 d / T^2. The whole plan is
+    shifted with the first landing, so the later steps keep their places relative to it.
+    Returns (footprints, how much the move was cut [m])."""
+    horizontal = (1.0 - vertical_share) * swing.duration - swing.elapsed
+    if horizontal < LATE_MOVE:
+        horizontal = swing.duration - swing.elapsed
+    reach = accel_max * max(horizontal, 0.0) ** 2 / SMOOTHSTEP5_PEAK_ACCEL
+    first = footprints[0][0]
+    d = np.array([first.x - swing.landing.x, first.y - swing.landing.y])
+    size = float(np.hypot(*d))
+    if size <= reach:
+        return footprints, 0.0
+    cx, cy = d * (reach / size - 1.0)
+    return [(replace(fp, x=fp.x + cx, y=fp.y + cy), t) for fp, t in footprints], size - reach
 
 
 def publish_indices(traj, period):

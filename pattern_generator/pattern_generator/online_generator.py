@@ -34,8 +34,8 @@ from .errors import PatternGeneratorError
 from .footprints import Footprint, other
 from .generator import (PatternGenerator, generate_from_standing, standing_at_end,
                         standing_state)
-from .online import (check_parameters, inside_step, retimed, standing_from_joints,
-                     standing_pose_agrees, step_cycles, steps_from_plan)
+from .online import (check_parameters, inside_step, limited_landing_move, retimed,
+                     standing_from_joints, standing_pose_agrees, step_cycles, steps_from_plan)
 from .upper_body import (InvalidPayload, UnknownPreset, payload_point_mass, preset_motion,
                          preset_target)
 from .validation import validate
@@ -128,6 +128,8 @@ class OnlineGenerator:
         self.payload = ()
         self.pending = {}                     # plan request stamp [ns] -> PlanRequest
         self.plan_times = OrderedDict()       # trajectory id -> planner time of its first step
+        self.step_origins = OrderedDict()     # trajectory id -> its first step's landing as
+        #                                       planned at that step's t2 (Footprint, odom)
         self.held = []                        # (release sim time, Publish) for the delay hook
         self.counter = 0
         self.executed_q = None                # last /walking/executed positions (36,) [rad]
@@ -238,6 +240,7 @@ class OnlineGenerator:
             if standing:
                 return [self._answer(WARN, t2, {"reason": "no_planner"})]
             return self._refuse(t2, "no_planner")
+        executing_conn = conn
         conn, anchoring = self._anchored(conn, now)
         plan_time, landing_time, step_start = None, None, None
         key = _ns(t2)
@@ -254,6 +257,14 @@ class OnlineGenerator:
         poses = [(side, conn.feet[side].x, conn.feet[side].y, conn.feet[side].yaw)
                  for side in (conn.next_swing, other(conn.next_swing))]
         p = conn.previous_next_landing
+        if inside is not None and executing_id in self.step_origins:
+            # Figure 3b's P inside a step is where the step's landing was planned at its t2,
+            # not where the last re-plan moved it: the planner's first_landing_max_shift then
+            # bounds the move over all of the step's re-plans (re-plans every 0.2 s had
+            # moved a landing 15 cm in one step, 4 cm at a time, and the robot fell). The
+            # anchoring's shift since then is taken along.
+            o, q = self.step_origins[executing_id], executing_conn.previous_next_landing
+            p = replace(p, x=p.x + o.x - q.x, y=p.y + o.y - q.y, yaw=p.yaw + o.yaw - q.yaw)
         if p is not None and not standing:
             poses.append((p.side, p.x, p.y, p.yaw))
         ask = PlanAsk(key, STANDING if standing else WALKING, poses)
@@ -333,8 +344,13 @@ class OnlineGenerator:
                 if frame not in SOLE_SIDES:
                     raise PatternGeneratorError(f"footprint frame {frame!r}")
                 plan.append((Footprint(SOLE_SIDES[frame], x, y, yaw), t))
+            cut = 0.0
             if pending.landing_time is not None:
                 plan = retimed(plan, pending.landing_time)
+                if conn.swing is not None:      # (before the first lift-off: all of it ahead)
+                    plan, cut = limited_landing_move(
+                        plan, conn.swing, self.cfg.swing_vertical_share,
+                        self.settings.inside_step_swing_accel_max)
             self._check_plan(plan, plan_t)
         except (PatternGeneratorError, ValueError) as exc:
             return self._refuse(t2, "generation_failed", detail=str(exc))
@@ -357,6 +373,8 @@ class OnlineGenerator:
         values["request_received_wall"] = f"{pending.asked:.6f}"
         values["attempts"] = len(outcome.attempts)
         values.update(pending.anchoring or {})
+        if pending.landing_time is not None:
+            values["landing_move_cut_m"] = f"{cut:.6f}"
         if outcome.degraded:
             values.update(degraded=best.relaxation.reason, given_up=best.relaxation.given_up(),
                           command_scale=f"{best.relaxation.scale:.4g}",
@@ -375,21 +393,27 @@ class OnlineGenerator:
                 time=f"{failure.time:.3f}" if failure else f"{t2:.3f}",
                 amount=f"{failure.amount:.6g}" if failure else "0", detail=first.detail,
                 trajectory_id=traj.trajectory_id, attempts=len(outcome.attempts))
-        self._keep(traj, t2 if pending.plan_time is None else pending.plan_time)
+        origin = (traj.steps[0].footprint if pending.plan_time is None
+                  else self.step_origins.get(conn.trajectory_id, traj.steps[0].footprint))
+        self._keep(traj, t2 if pending.plan_time is None else pending.plan_time, origin)
         if self.settings.debug_publish_delay > 0.0:
             # (compute_wall_s then excludes the hold: the manager sees it as delivery delay)
             self.held.append((t2 + self.settings.debug_publish_delay, Publish(traj, values)))
             return out
         return out + [Publish(traj, values, wall_start)]
 
-    def _keep(self, traj, plan_time):
-        """Keep ``traj`` to connect to (and its first step's planner time), evicting the
-        oldest beyond ``history`` but never the one the manager accepted."""
+    def _keep(self, traj, plan_time, origin):
+        """Keep ``traj`` to connect to (and its first step's planner time and landing as
+        planned at that step's t2), evicting the oldest beyond ``history`` but never the one
+        the manager accepted."""
         history = self.settings.history
         self.trajectories[traj.trajectory_id] = traj
         self.plan_times[traj.trajectory_id] = plan_time
+        self.step_origins[traj.trajectory_id] = origin
         while len(self.plan_times) > 2 * history:
             self.plan_times.pop(next(iter(self.plan_times)))
+        while len(self.step_origins) > 2 * history:
+            self.step_origins.pop(next(iter(self.step_origins)))
         while len(self.trajectories) > history:
             oldest = next(iter(self.trajectories))
             if oldest == self.accepted:

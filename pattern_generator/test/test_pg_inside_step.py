@@ -233,3 +233,41 @@ def test_shifts_of_successive_re_plans_stay_bounded_together(walk):
     # And the bump is 0 at each connection: the desired ZMP continues.
     k = first.index_at(second.t[0])
     np.testing.assert_allclose(second.zmp_desired[0], first.zmp_desired[k], atol=1e-9)
+
+
+def test_a_landing_re_planned_late_moves_only_what_the_swing_can_still_add(walk):
+    """Re-plans every 0.2 s each moved the landing by up to the planner's 4 cm: 15 cm over one
+    step in the exact-model soak, the last 4 cm 0.2 s before the touch-down, and the swing
+    foot's corner hit the floor. The move from the executing landing is limited to what the
+    swing foot can still add at the acceleration bound before its vertical landing."""
+    from pattern_generator.gait import LATE_MOVE
+    from pattern_generator.online import SMOOTHSTEP5_PEAK_ACCEL, limited_landing_move
+
+    gen, traj = walk
+    v = gen.cfg.swing_vertical_share
+    f = traj.steps[0].footprint
+    later = traj.steps[1].footprint
+    plan = [(Footprint(f.side, f.x + 0.03, f.y + 0.04, f.yaw), 1.0),
+            (Footprint(later.side, later.x + 0.03, later.y + 0.04, later.yaw), 2.0)]
+    for share, expect_cut in ((0.1, False), (0.6, True), (0.8, True)):
+        conn = connection_state(traj, _inside(traj, share))
+        out, cut = limited_landing_move(plan, conn.swing, v, 4.0)
+        sw = conn.swing
+        horizontal = (1.0 - v) * sw.duration - sw.elapsed
+        if horizontal < LATE_MOVE:     # (the move then ends at the touch-down)
+            horizontal = sw.duration - sw.elapsed
+        reach = 4.0 * horizontal ** 2 / SMOOTHSTEP5_PEAK_ACCEL
+        moved = math.hypot(out[0][0].x - sw.landing.x, out[0][0].y - sw.landing.y)
+        assert (cut > 0.0) == expect_cut, (share, cut, reach)
+        assert moved == pytest.approx(min(0.05, reach), abs=1e-12)
+        # The later step goes with it, and the landing times stay.
+        assert out[1][0].x - out[0][0].x == pytest.approx(later.x - f.x, abs=1e-12)
+        assert out[1][0].y - out[0][0].y == pytest.approx(later.y - f.y, abs=1e-12)
+        assert [t for _, t in out] == [1.0, 2.0]
+    # The limited move is still reached continuously and validated.
+    tc = _inside(traj, 0.8)
+    conn = connection_state(traj, tc)
+    out, _ = limited_landing_move(plan, conn.swing, v, 4.0)
+    first = out[0][0]
+    _, new, _ = _regenerate(gen, traj, tc, (first.x - f.x, first.y - f.y))
+    assert validate(new, ValidationMargins()).ok

@@ -213,3 +213,35 @@ def test_a_stop_answered_inside_a_step_waits_for_the_next_step(n_landings):
                           wall_start=12.1)
     assert not any(isinstance(o, Answer) and o.values.get("reason") == "stop_at_next_step"
                    for o in out3)
+
+
+def test_re_plans_inside_a_step_ask_the_planner_from_the_landing_planned_at_its_t2():
+    """Figure 3b's P of a plan asked inside a step is the step's landing as planned at its
+    t2, so the planner's first_landing_max_shift bounds the move over all of the step's
+    re-plans, not each: re-plans every 0.2 s had moved one landing 15 cm, 4 cm at a time."""
+    gen, _ = _online()
+    (ask,) = gen.request(T2, "", now=0.5, wall=10.0, planner_present=True)
+    traj = _only(gen.footprints(ask.key, _landings(ask, T2), clock=lambda: 0.5,
+                                wall_start=10.1), Publish).traj
+    gen.manager_accepted(traj.trajectory_id)
+    origin = traj.steps[0].footprint
+    single = next(ph for ph in traj.timeline.phases if ph.kind == "single")
+    frame = {"l": "l_sole", "r": "r_sole"}
+    current = traj
+    for k, share in enumerate((0.25, 0.5)):
+        t_in = round(T2 + single.start + share * (single.end - single.start), 3)
+        (ask2,) = gen.request(t_in, current.trajectory_id, now=t_in - 0.25, wall=11.0 + k,
+                              planner_present=True)
+        side, px, py, pyaw = ask2.poses[2]
+        assert side == origin.side
+        assert (px, py, pyaw) == pytest.approx((origin.x, origin.y, origin.yaw), abs=1e-12)
+        # The planner moves the landing 2 cm on from what it is told (and the next steps).
+        landings = [(frame[side], px + 0.02 * (k + 1), py, 0.0, T2 + 0.9 * CYCLE)]
+        other_side = "r" if side == "l" else "l"
+        ox = current.steps[1].footprint
+        landings += [(frame[other_side], ox.x + 0.1, ox.y, 0.0, T2 + 1.9 * CYCLE),
+                     (frame[side], px + 0.2, py, 0.0, T2 + 2.9 * CYCLE)]
+        out = gen.footprints(ask2.key, landings, clock=lambda: t_in - 0.25, wall_start=11.1 + k)
+        current = _only(out, Publish).traj
+        gen.manager_accepted(current.trajectory_id)
+        assert current.steps[0].footprint.x == pytest.approx(origin.x + 0.02 * (k + 1))
