@@ -128,8 +128,8 @@ class OnlineGenerator:
         self.payload = ()
         self.pending = {}                     # plan request stamp [ns] -> PlanRequest
         self.plan_times = OrderedDict()       # trajectory id -> planner time of its first step
-        self.step_origins = OrderedDict()     # trajectory id -> its first step's landing as
-        #                                       planned at that step's t2 (Footprint, odom)
+        self.step_origins = OrderedDict()     # trajectory id -> its first step's P at that
+        #                                       step's t2 (Footprint, odom)
         self.held = []                        # (release sim time, Publish) for the delay hook
         self.counter = 0
         self.executed_q = None                # last /walking/executed positions (36,) [rad]
@@ -258,11 +258,11 @@ class OnlineGenerator:
                  for side in (conn.next_swing, other(conn.next_swing))]
         p = conn.previous_next_landing
         if inside is not None and executing_id in self.step_origins:
-            # Figure 3b's P inside a step is where the step's landing was planned at its t2,
-            # not where the last re-plan moved it: the planner's first_landing_max_shift then
-            # bounds the move over all of the step's re-plans (re-plans every 0.2 s had
-            # moved a landing 15 cm in one step, 4 cm at a time, and the robot fell). The
-            # anchoring's shift since then is taken along.
+            # Figure 3b's P inside a step is the step's P at its t2, not where the last
+            # re-plan moved the landing: the planner's first_landing_max_shift then bounds
+            # the move over the step's t2 and all of its re-plans, as per step (re-plans every
+            # 0.2 s had moved a landing 15 cm in one step, 4 cm at a time, and the robot
+            # fell). The anchoring's shift since then is taken along.
             o, q = self.step_origins[executing_id], executing_conn.previous_next_landing
             p = replace(p, x=p.x + o.x - q.x, y=p.y + o.y - q.y, yaw=p.yaw + o.yaw - q.yaw)
         if p is not None and not standing:
@@ -393,8 +393,14 @@ class OnlineGenerator:
                 time=f"{failure.time:.3f}" if failure else f"{t2:.3f}",
                 amount=f"{failure.amount:.6g}" if failure else "0", detail=first.detail,
                 trajectory_id=traj.trajectory_id, attempts=len(outcome.attempts))
-        origin = (traj.steps[0].footprint if pending.plan_time is None
-                  else self.step_origins.get(conn.trajectory_id, traj.steps[0].footprint))
+        # The first step's P at its t2 (Figure 3b: its landing moved at most
+        # first_landing_max_shift from there), kept through the re-plans inside it.
+        if pending.plan_time is not None:
+            origin = self.step_origins.get(conn.trajectory_id, traj.steps[0].footprint)
+        elif conn.previous_next_landing is not None and not standing:
+            origin = conn.previous_next_landing
+        else:
+            origin = traj.steps[0].footprint
         self._keep(traj, t2 if pending.plan_time is None else pending.plan_time, origin)
         if self.settings.debug_publish_delay > 0.0:
             # (compute_wall_s then excludes the hold: the manager sees it as delivery delay)

@@ -245,3 +245,32 @@ def test_re_plans_inside_a_step_ask_the_planner_from_the_landing_planned_at_its_
         current = _only(out, Publish).traj
         gen.manager_accepted(current.trajectory_id)
         assert current.steps[0].footprint.x == pytest.approx(origin.x + 0.02 * (k + 1))
+
+
+def test_inside_a_step_p_is_the_one_of_that_steps_t2_request():
+    """A walking plan at a step's t2 may move the step's landing by first_landing_max_shift
+    from its P; the re-plans inside that step are asked from the same P, so the whole move
+    stays within the bound, as per step."""
+    gen, _ = _online()
+    (ask,) = gen.request(T2, "", now=0.5, wall=10.0, planner_present=True)
+    first = _only(gen.footprints(ask.key, _landings(ask, T2), clock=lambda: 0.5,
+                                 wall_start=10.1), Publish).traj
+    gen.manager_accepted(first.trajectory_id)
+    t2 = first.next_connection_time
+    (ask2,) = gen.request(t2, first.trajectory_id, now=t2 - 0.25, wall=11.0,
+                          planner_present=True)
+    p_side, px, py, pyaw = ask2.poses[2]
+    frame = {"l": "l_sole", "r": "r_sole"}
+    (s1, x1, y1, _), (s2, x2, y2, _) = ask2.poses[:2]
+    moved = [(frame[p_side], px + 0.03, py, 0.0, t2 + 0.9 * CYCLE),
+             (frame[s2], x2 + 0.2, y2, 0.0, t2 + 1.9 * CYCLE),
+             (frame[p_side], px + 0.13, py, 0.0, t2 + 2.9 * CYCLE)]
+    second = _only(gen.footprints(ask2.key, moved, clock=lambda: t2 - 0.25, wall_start=11.1),
+                   Publish).traj
+    gen.manager_accepted(second.trajectory_id)
+    assert second.steps[0].footprint.x == pytest.approx(px + 0.03)
+    single = next(ph for ph in second.timeline.phases if ph.kind == "single")
+    t_in = round(t2 + (single.start + single.end) / 2.0, 3)
+    (ask3,) = gen.request(t_in, second.trajectory_id, now=t_in - 0.25, wall=12.0,
+                          planner_present=True)
+    assert ask3.poses[2] == pytest.approx((p_side, px, py, pyaw))
