@@ -141,3 +141,7 @@ pattern_generator:
       collision_slack: 0.01
       # Off only for studies.
       check_collision: true
+      # [m] the multibody ZMP must stay this close to the desired one on every sample: a
+      # torso correction that did not converge is refused (the worst accepted kinds, payload
+      # switches, reach 22-24 mm); 0: no check.
+      zmp_error_max: 0.05

@@ -36,7 +36,8 @@ _log = logging.getLogger(__name__)
 #: margin + slack: the same failures, worst amounts and fcl calls as on every sample.
 COLLISION_SAMPLE_EVERY = 4
 
-CHECKS = ("malformed", "ik", "finite", "joint_range", "joint_velocity", "self_collision")
+CHECKS = ("malformed", "ik", "finite", "zmp_error", "joint_range", "joint_velocity",
+          "self_collision")
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,9 @@ class ValidationMargins:
     joints are held to their plain limits (the H7's reset pose has the elbows, shoulder yaws
     and third fingers exactly at a limit, so a margin there would refuse every trajectory).
     check_collision: False skips the self-collision check (for studies; keep it on).
+    zmp_error_max [m]: the multibody ZMP must stay this close to the desired one on every
+    sample; a trajectory whose torso correction did not converge is not dynamically the
+    walk it was asked for (0: no check).
 
     ``joints`` and ``margin_joints`` are not node parameters (metadata ``parameter: False``):
     the node checks every joint, with the margin on the legs.
@@ -67,6 +71,7 @@ class ValidationMargins:
     margin_joints: tuple = field(default=h7.LEFT_LEG + h7.RIGHT_LEG,
                                  metadata={"parameter": False})
     check_collision: bool = True
+    zmp_error_max: float = 0.05
 
     def __post_init__(self):
         object.__setattr__(self, "joints", tuple(self.joints))
@@ -217,6 +222,19 @@ def validate(traj, margins=ValidationMargins(), collision_checker=None):
             failures.append(Failure("finite", float(t[(~ok).argmax()]), float((~ok).sum()),
                                     name))
     timing["finite"] = _time.perf_counter() - tic
+
+    tic = _time.perf_counter()
+    zmp = np.asarray(getattr(traj, "zmp", np.zeros((0, 2))), float)
+    desired = np.asarray(getattr(traj, "zmp_desired", np.zeros((0, 2))), float)
+    if margins.zmp_error_max > 0.0 and zmp.shape == desired.shape == (t.size, 2):
+        error = np.linalg.norm(desired - zmp, axis=1)
+        error = np.where(np.isfinite(error), error, np.inf)
+        if error.max() > margins.zmp_error_max:
+            k = int(error.argmax())
+            failures.append(Failure("zmp_error", float(t[k]),
+                                    float(error[k] - margins.zmp_error_max),
+                                    f"model ZMP {error[k] * 1e3:.1f} mm from the desired one"))
+    timing["zmp_error"] = _time.perf_counter() - tic
 
     cols, lower, upper, vmax, with_margin = _limits(margins.joints, margins.margin_joints)
     tic = _time.perf_counter()

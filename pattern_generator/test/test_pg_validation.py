@@ -48,9 +48,25 @@ def test_connected_forward_walk_passes(walk):
     assert 0.03 < result.min_distance < 0.045 and not result.min_distance_exact
     assert result.min_distance_pair in {"/".join(p) for p in PAIRS}
     assert walk.t[0] <= result.min_distance_time <= walk.t[-1]
-    assert set(result.timing) == {"ik", "finite", "joint_range", "joint_velocity",
+    assert set(result.timing) == {"ik", "finite", "zmp_error", "joint_range", "joint_velocity",
                                   "self_collision", "total"}
     assert validate_or_raise(walk).ok
+
+
+def test_a_torso_path_that_misses_the_desired_zmp_is_refused(walk):
+    """A correction that did not converge (re-plans rotated 0.1 rad inside a step gave 50 mm
+    mean, 690 mm max, and were accepted) is not the walk that was asked for."""
+    import dataclasses
+
+    bad = dataclasses.replace(walk, zmp=walk.zmp.copy())
+    k = bad.zmp.shape[0] // 2
+    bad.zmp[k] += [0.0, 0.06]
+    result = validate(bad)
+    assert not result.ok and result.first.check == "zmp_error"
+    assert result.first.time == pytest.approx(bad.t[k])
+    assert result.first.amount == pytest.approx(0.06 - 0.05, abs=1e-3)
+    assert validate(bad, dataclasses.replace(ValidationMargins(), zmp_error_max=0.0)).ok
+    assert validate(walk).ok
 
 
 # ------------------------------------------------------------------------- joint range
@@ -258,7 +274,8 @@ def test_margins_from_dict_and_the_documented_defaults():
                       "joint_velocity_fraction": d.joint_velocity_fraction,
                       "collision_distance": d.collision_distance,
                       "collision_slack": d.collision_slack,
-                      "check_collision": d.check_collision}
+                      "check_collision": d.check_collision,
+                      "zmp_error_max": d.zmp_error_max}
 
 
 # ----------------------------------------------------------------------- normal walking
