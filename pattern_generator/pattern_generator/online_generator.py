@@ -241,7 +241,15 @@ class OnlineGenerator:
                 return [self._answer(WARN, t2, {"reason": "no_planner"})]
             return self._refuse(t2, "no_planner")
         executing_conn = conn
-        conn, anchoring = self._anchored(conn, now)
+        if inside is None:
+            conn, anchoring = self._anchored(conn, now)
+        else:
+            # Inside a step the plan keeps the executing one's soles: the support sole turns
+            # under the swing's reaction while it carries the robot (0.06-0.12 rad between
+            # re-plans 0.2 s apart in the exact-model soak), and re-anchoring on it turned
+            # the whole plan each time; the generator's correction then missed the desired
+            # ZMP by 50 mm mean. The step's t2 request anchors on the measured soles.
+            anchoring = {"measured_soles": "inside_step"}
         plan_time, landing_time, step_start = None, None, None
         key = _ns(t2)
         if inside is not None:

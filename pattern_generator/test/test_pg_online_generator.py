@@ -215,10 +215,11 @@ def test_a_stop_answered_inside_a_step_waits_for_the_next_step(n_landings):
                    for o in out3)
 
 
-def test_re_plans_inside_a_step_ask_the_planner_from_the_landing_planned_at_its_t2():
-    """Figure 3b's P of a plan asked inside a step is the step's landing as planned at its
-    t2, so the planner's first_landing_max_shift bounds the move over all of the step's
-    re-plans, not each: re-plans every 0.2 s had moved one landing 15 cm, 4 cm at a time."""
+def test_re_plans_inside_a_step_ask_the_planner_from_the_same_p():
+    """Figure 3b's P of a plan asked inside a step is the step's P (here, from standing, its
+    first landing), so the planner's first_landing_max_shift bounds the move over all of the
+    step's re-plans, not each: re-plans every 0.2 s had moved one landing 15 cm, 4 cm at a
+    time."""
     gen, _ = _online()
     (ask,) = gen.request(T2, "", now=0.5, wall=10.0, planner_present=True)
     traj = _only(gen.footprints(ask.key, _landings(ask, T2), clock=lambda: 0.5,
