@@ -94,15 +94,21 @@ def test_regeneration_asks_inside_the_step_on_samples_and_never_overlaps_the_ste
         assert abs(round((r.t2 - 1.0) / 0.02) * 0.02 - (r.t2 - 1.0)) < 1e-9
     assert len(step) == 1 and step[0][0] == pytest.approx(1.75)
     # Answered at once (marked accepted), they come every period.
-    sched = RequestScheduler(p)
+    out = _answered_at_once(RequestScheduler(p), tail)
+    assert [round(t, 3) for t, _ in out] == [1.0, 1.2, 1.4, 1.75]
+
+
+def _answered_at_once(sched, tail, start=1.0, ticks=1000):
+    """[(issue time, request)] over ``ticks`` servo ticks from ``start``, each request
+    marked accepted as soon as it is issued."""
     out = []
-    for k in range(1000):
-        now = round(1.0 + k * TICK, 9)
+    for k in range(ticks):
+        now = round(start + k * TICK, 9)
         req = sched.due(now, tail)
         if req is not None:
-            out.append(now)
+            out.append((now, req))
             req.state = req.state.ACCEPTED
-    assert [round(t, 3) for t in out] == [1.0, 1.2, 1.4, 1.75]
+    return out
 
 
 def test_regeneration_off_is_once_per_step():
@@ -124,15 +130,8 @@ def test_a_shorter_regeneration_budget_asks_later_into_the_step():
     0.4 s before the step's t2 (0.25 s: until 0.5 s before), still never overlapping the
     step's own request."""
     p = ScheduleParams(generation_budget=0.25, regeneration_period=0.2, regeneration_budget=0.15)
-    sched = RequestScheduler(p)
     tail = arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.01)
-    out = []
-    for k in range(1000):
-        now = round(1.0 + k * TICK, 9)
-        req = sched.due(now, tail)
-        if req is not None:
-            out.append((now, req))
-            req.state = req.state.ACCEPTED
+    out = _answered_at_once(RequestScheduler(p), tail)
     assert [round(t, 3) for t, _ in out] == [1.0, 1.2, 1.4, 1.6, 1.75]
     for t, r in out[:-1]:
         assert r.t2 >= t + 0.15 - 1e-9 and r.t2 <= 2.0 - 0.25 + 1e-9
