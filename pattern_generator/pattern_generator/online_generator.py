@@ -240,7 +240,6 @@ class OnlineGenerator:
             if standing:
                 return [self._answer(WARN, t2, {"reason": "no_planner"})]
             return self._refuse(t2, "no_planner")
-        executing_conn = conn
         if inside is None:
             conn, anchoring = self._anchored(conn, now)
         else:
@@ -270,9 +269,8 @@ class OnlineGenerator:
             # re-plan moved the landing: the planner's first_landing_max_shift then bounds
             # the move over the step's t2 and all of its re-plans, as per step (re-plans every
             # 0.2 s had moved a landing 15 cm in one step, 4 cm at a time, and the robot
-            # fell). The anchoring's shift since then is taken along.
-            o, q = self.step_origins[executing_id], executing_conn.previous_next_landing
-            p = replace(p, x=p.x + o.x - q.x, y=p.y + o.y - q.y, yaw=p.yaw + o.yaw - q.yaw)
+            # fell). Re-plans inside a step are not re-anchored, so it is in their frame.
+            p = self.step_origins[executing_id]
         if p is not None and not standing:
             poses.append((p.side, p.x, p.y, p.yaw))
         ask = PlanAsk(key, STANDING if standing else WALKING, poses)
@@ -417,8 +415,8 @@ class OnlineGenerator:
         return out + [Publish(traj, values, wall_start)]
 
     def _keep(self, traj, plan_time, origin):
-        """Keep ``traj`` to connect to (and its first step's planner time and landing as
-        planned at that step's t2), evicting the oldest beyond ``history`` but never the one
+        """Keep ``traj`` to connect to (and its first step's planner time and its P at that
+        step's t2), evicting the oldest beyond ``history`` but never the one
         the manager accepted."""
         history = self.settings.history
         self.trajectories[traj.trajectory_id] = traj
