@@ -3,14 +3,16 @@ first executed motion that reflects it, over random command changes, in simulate
 in steps.
 
     python bench/latency.py [--changes 12] [--seed 1] [--png out.png] [--json]
-                            [--regeneration-period 0.2]
+                            [--regeneration-period 0.2] [--on-command | --no-on-command]
 
 The planner plans from the command in force when the generator's plan request reaches it, so
 (a) is the time to the next plan request after the change; (b) is the start time t2 of the
 first accepted trajectory planned after the change (where it takes over and its first step
 carries the new command). The paper's bound: one step cycle plus the generation budget.
 ``--regeneration-period`` sets the trajectory manager's ``regeneration_period`` (default: the
-manager's, 0: once per step, as in the paper).
+manager's, 0: once per step, as in the paper); ``--on-command`` its
+``regenerate_on_command`` (default: the manager's), which asks at once when the command
+changes.
 """
 
 import argparse
@@ -79,12 +81,16 @@ def main(argv=None):
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--regeneration-period", type=float,
                         default=ScheduleParams.regeneration_period)
+    parser.add_argument("--on-command", action=argparse.BooleanOptionalAction,
+                        default=ScheduleParams.regenerate_on_command,
+                        help="the manager's regenerate_on_command")
     parser.add_argument("--domain-id", type=domain_id_arg, default=None,
                         help="ROS_DOMAIN_ID for the run (default: a random one in 1..100)")
     args = parser.parse_args(argv)
     schedule, duration = schedule_for(args.seed, args.changes)
     probe, wall = run_system(schedule, duration + 3.0, tempfile.mkdtemp(prefix="latency_"),
-                             manager_params={"regeneration_period": args.regeneration_period},
+                             manager_params={"regeneration_period": args.regeneration_period,
+                                             "regenerate_on_command": args.on_command},
                              domain_id=args.domain_id)
     rows = measure(probe)
     a = [r["footprint_latency_s"] for r in rows if r["footprint_latency_s"] is not None]
@@ -93,6 +99,7 @@ def main(argv=None):
               if r["motion_latency_s"] is not None]
     out = {
         "regeneration_period": args.regeneration_period,
+        "regenerate_on_command": args.on_command,
         "changes": len(rows), "fell": probe.fell(),
         "footprint_latency_s_median": float(np.median(a)) if a else None,
         "footprint_latency_s_max": float(np.max(a)) if a else None,

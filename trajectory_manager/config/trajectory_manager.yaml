@@ -23,6 +23,15 @@ trajectory_manager:
     # generation_budget: re-plans can go on until regeneration_budget + generation_budget
     # before the step's t2; an answer later than its t2 changes nothing.
     regeneration_budget: 0.15
+    # A changed /cmd_vel or /walking/step_cycle makes the next request due at once instead of
+    # at the next period: inside the executing step (whatever regeneration_period, with the
+    # same t2 rules) and while standing.
+    regenerate_on_command: false
+    # [m/s, rad/s, s] a command is changed when vx, vy, the yaw rate or the step cycle moved at
+    # least this far from the one that last triggered a request.
+    command_change_min: 0.01
+    # [s] shortest time between two requests inside a step while the command keeps changing.
+    command_request_interval: 0.05
 
     # --- acceptance of a generated trajectory (docs/interfaces.md behaviour contract) ---
     # [s] a start time this close to a requested t2 matches it.

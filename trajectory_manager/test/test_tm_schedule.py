@@ -143,3 +143,129 @@ def test_a_regeneration_budget_longer_than_the_generation_budget_is_refused():
 
     with pytest.raises(InvalidParameter):
         ScheduleParams(generation_budget=0.25, regeneration_budget=0.3).validate()
+
+
+# --------------------------------------------------------------- regeneration on command
+
+
+def _with_commands(sched, tail, commands, start=1.0, ticks=1000, answer=True):
+    """Like ``_answered_at_once`` (answer=False: requests stay open), with ``commands`` =
+    {tick: (kind, values)} given to the scheduler before that tick's ``due``; returns
+    [(issue time, request)] and the changes it reported [(time, bool)]."""
+    out, changed = [], []
+    for k in range(ticks):
+        now = round(start + k * TICK, 9)
+        if k in commands:
+            changed.append((now, sched.command(*commands[k])))
+        req = sched.due(now, tail)
+        if req is not None:
+            out.append((now, req))
+            if answer:
+                req.state = req.state.ACCEPTED
+    return out, changed
+
+
+def _on_command(period=0.2, **kw):
+    return ScheduleParams(generation_budget=0.25, regeneration_period=period,
+                          regeneration_budget=0.15, regenerate_on_command=True, **kw)
+
+
+def _step_tail():
+    return arm_bump_trajectory("a", 1.0, duration=2.0, next_connection_time=2.0, dt=0.001)
+
+
+def test_a_changed_command_asks_inside_the_step_at_once():
+    """Periodic re-plans at 1.0, 1.2, ...; a /cmd_vel change at 1.07 s is asked for at
+    1.07 s (not at 1.2 s) with t2 0.15 s ahead, and the period restarts from it."""
+    out, changed = _with_commands(RequestScheduler(_on_command()), _step_tail(),
+                                  {70: ("twist", (0.2, 0.0, 0.1))})
+    assert changed == [(pytest.approx(1.07), True)]
+    assert [round(t, 3) for t, _ in out] == [1.0, 1.07, 1.27, 1.47, 1.75]
+    assert out[1][1].t2 == pytest.approx(1.07 + 0.15)
+
+
+def test_with_no_period_only_command_changes_ask_inside_the_step():
+    """regeneration_period 0 (the paper's once per step) with regenerate_on_command: the
+    step's own request, plus one re-plan per command change."""
+    cmds = {300: ("twist", (0.1, 0.0, 0.0)), 500: ("step_cycle", 0.9)}
+    out, _ = _with_commands(RequestScheduler(_on_command(period=0.0)), _step_tail(), cmds)
+    assert [round(t, 3) for t, _ in out] == [1.3, 1.5, 1.75]
+    assert [r.t2 for _, r in out][-1] == pytest.approx(2.0)
+
+
+def test_a_re_sent_or_slightly_moved_command_is_no_change():
+    """A teleop re-sending its stick position (and drifting less than command_change_min)
+    asks for nothing; drift that adds up past it does, once."""
+    sched = RequestScheduler(_on_command(period=0.0, command_change_min=0.01))
+    cmds = {k: ("twist", (vx, 0.0, 0.0))
+            for k, vx in zip((100, 200, 300, 400), (0.1, 0.1, 0.104, 0.108))}
+    out, changed = _with_commands(sched, _step_tail(), cmds)
+    # 0.1 (change from 0), 0.1 (re-sent), 0.104, 0.108 (< 0.01 from 0.1), then nothing more.
+    assert [c for _, c in changed] == [True, False, False, False]
+    cmds[500] = ("twist", (0.112, 0.0, 0.0))
+    out, changed = _with_commands(RequestScheduler(sched.params), _step_tail(), cmds)
+    assert [c for _, c in changed] == [True, False, False, False, True]
+    assert [round(t, 3) for t, _ in out] == [1.1, 1.5, 1.75]
+
+
+def test_a_change_too_late_in_the_step_waits_for_the_steps_own_request():
+    """After the last t2 a re-plan may take (next connection - budget), the step's own
+    request carries the change, and nothing is asked twice for it."""
+    out, _ = _with_commands(RequestScheduler(_on_command(period=0.0)), _step_tail(),
+                            {650: ("twist", (0.2, 0.0, 0.0))}, ticks=1400)
+    assert [round(t, 3) for t, _ in out] == [1.75]
+    assert out[0][1].t2 == pytest.approx(2.0)
+
+
+def test_a_change_while_a_request_is_open_is_asked_for_after_its_answer():
+    sched = RequestScheduler(_on_command(period=0.0))
+    tail = _step_tail()
+    first = None
+    for k in range(400):
+        now = round(1.0 + k * TICK, 9)
+        if k in (100, 150):
+            sched.command("twist", (0.1 * k / 100, 0.0, 0.0))
+        if k == 230:
+            first.state = first.state.ACCEPTED      # its answer comes
+        req = sched.due(now, tail)
+        if req is not None:
+            assert first is None or k == 230, k
+            first = first or req
+            last = (now, req)
+    assert round(first.issued_at, 3) == 1.1 and round(last[0], 3) == 1.23
+
+
+def test_a_command_that_keeps_changing_asks_at_most_every_interval():
+    cmds = {k: ("twist", (0.02 * (k // 10), 0.0, 0.0)) for k in range(100, 400, 10)}
+    out, changed = _with_commands(
+        RequestScheduler(_on_command(period=0.0, command_request_interval=0.05)),
+        _step_tail(), cmds, ticks=500)
+    assert all(c for _, c in changed)
+    times = [round(t, 3) for t, _ in out]
+    assert times[0] == 1.1 and np.all(np.diff(times) >= 0.05 - 1e-9)
+    assert len(times) == 7   # 1.1, 1.15, ..., 1.4 (the last change, at 1.39, asked at 1.4)
+
+
+def test_a_changed_command_while_standing_asks_without_waiting_for_the_period():
+    sched = RequestScheduler(_on_command(standing_request_period=0.25))
+    out, _ = _with_commands(sched, None, {100: ("twist", (0.1, 0.0, 0.0))}, start=0.0005,
+                            ticks=600)
+    assert [round(t, 4) for t, _ in out] == [0.0005, 0.1005, 0.3505]
+    assert out[1][1].t2 >= 0.1005 + 0.25 - 1e-12
+
+
+def test_commands_change_nothing_unless_asked_to_and_bad_values_are_ignored():
+    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.0)
+    out, changed = _with_commands(RequestScheduler(p), _step_tail(),
+                                  {70: ("twist", (0.2, 0.0, 0.1))})
+    assert changed == [(pytest.approx(1.07), True)] and [round(t, 3) for t, _ in out] == [1.75]
+    sched = RequestScheduler(_on_command(period=0.0))
+    assert sched.command("twist", (float("nan"), 0.0, 0.0)) is False
+    assert sched.command("step_cycle", float("inf")) is False
+    with pytest.raises(ValueError):
+        sched.command("torso", (0.0, 0.0, 0.0))
+    from trajectory_manager.errors import InvalidParameter
+    with pytest.raises(InvalidParameter):
+        ScheduleParams(regenerate_on_command="yes").validate()
+    with pytest.raises(InvalidParameter):
+        ScheduleParams(command_request_interval=-0.1).validate()

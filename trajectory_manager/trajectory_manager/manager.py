@@ -227,6 +227,10 @@ class TrajectoryManager:
         return self._record(Decision(Reason(reason), trajectory_id, start_time,
                                      float(arrival_time), Jump(), detail))
 
+    def command(self, kind, values):
+        """The operator's command (``RequestScheduler.command``): True when it changed."""
+        return self.scheduler.command(kind, values)
+
     def is_requested(self, start_time):
         """True if a generation request was issued for ``start_time`` [s] (any state)."""
         return self.scheduler.find(float(start_time)) is not None

@@ -15,7 +15,7 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from geometry_msgs.msg import PointStamped, WrenchStamped
+from geometry_msgs.msg import PointStamped, Twist, WrenchStamped
 from h7_description import JOINT_NAMES, urdf_path
 from nav_msgs.msg import Path
 from rclpy.clock import Clock, ClockType
@@ -23,7 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
-from std_msgs.msg import Header, String
+from std_msgs.msg import Float64, Header, String
 from trajectory_msgs.msg import JointTrajectory
 from walking_common.messages import seconds_to_stamp as to_stamp
 from walking_common.messages import stamp_to_seconds as to_sec
@@ -83,6 +83,10 @@ class TrajectoryManagerNode(Node):
         for k, side in enumerate(SIDES):
             self.create_subscription(WrenchStamped, f"/{SOLE_FRAMES[side]}/wrench",
                                      g(self._sole_wrench_callback(k)), qos_profile_sensor_data)
+        # The operator's commands, only to know when they change (the planner plans from them).
+        self.create_subscription(Twist, "/cmd_vel", g(self._on_cmd_vel), reliable)
+        self.create_subscription(Float64, "/walking/step_cycle", g(self._on_step_cycle),
+                                 reliable)
         self.timer = self.create_timer(self.core.pub_params.wall_timer_period, g(self._on_timer),
                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
@@ -135,6 +139,12 @@ class TrajectoryManagerNode(Node):
 
     def _on_timer(self):
         self._publish(self.core.timer(time.monotonic(), self._generator_present()))
+
+    def _on_cmd_vel(self, msg):
+        self.core.command("twist", (msg.linear.x, msg.linear.y, msg.angular.z))
+
+    def _on_step_cycle(self, msg):
+        self.core.command("step_cycle", msg.data)
 
     def _on_joint_states(self, msg):
         self._publish_soles(self.core.joint_states(to_sec(msg.header.stamp), msg.name,

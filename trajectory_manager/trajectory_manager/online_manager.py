@@ -200,6 +200,13 @@ class OnlineManager:
         self.stats.reset_window()
         return values
 
+    # ------------------------------------------------------------ commands
+    def command(self, kind, values):
+        """The operator's /cmd_vel ("twist": vx, vy [m/s], yaw rate [rad/s]) or
+        /walking/step_cycle ("step_cycle" [s]): True when it changed enough to make a request
+        due at once (``ScheduleParams.regenerate_on_command``)."""
+        return self.manager.command(kind, values)
+
     # ------------------------------------------------------------ sensors
     def joint_states(self, stamp, names, positions, wall, tag=None):
         """A /joint_states sample (``stamp`` [s, sim]): the watchdog's feedback, then the leg

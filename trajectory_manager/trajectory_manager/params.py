@@ -40,6 +40,14 @@ class ScheduleParams:
         at most generation_budget. Shorter than the paper's 250 ms so that re-plans can go on
         later into the step (schedule.py); a late answer changes nothing (the executing
         trajectory runs on).
+    regenerate_on_command: a changed operator command (/cmd_vel or /walking/step_cycle) makes
+        the next request due at once instead of at the next period: inside the executing step
+        (whatever ``regeneration_period``) and while standing.
+    command_change_min [m/s, rad/s, s]: a command is changed when one of its components (vx,
+        vy, yaw rate, step cycle) moved at least this far from the one that last triggered a
+        request (a teleop re-sending the same stick position is not a change).
+    command_request_interval [s]: the shortest time between two requests inside a step when
+        the command keeps changing (a moving stick would otherwise re-plan on every answer).
     """
 
     generation_budget: float = 0.25
@@ -47,11 +55,18 @@ class ScheduleParams:
     tick: float = 0.001
     regeneration_period: float = 0.0
     regeneration_budget: float = 0.15
+    regenerate_on_command: bool = False
+    command_change_min: float = 0.01
+    command_request_interval: float = 0.05
 
     def validate(self):
         _require_positive(self, "generation_budget", "standing_request_period", "tick",
                           "regeneration_budget")
-        _require_non_negative(self, "regeneration_period")
+        _require_non_negative(self, "regeneration_period", "command_change_min",
+                              "command_request_interval")
+        if not isinstance(self.regenerate_on_command, bool):
+            raise InvalidParameter("regenerate_on_command", self.regenerate_on_command,
+                                   "true or false")
         if self.regeneration_budget > self.generation_budget:
             raise InvalidParameter("regeneration_budget", self.regeneration_budget,
                                    f"at most generation_budget ({self.generation_budget})")

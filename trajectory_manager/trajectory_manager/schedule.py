@@ -14,10 +14,21 @@ The shorter budget keeps re-plans going later into the step: with 1 s steps and 
 both, the last one went out 0.5 s before the step's t2, and the 0.35 s until the step's own
 request was where a command change waited longest. A stop (a trajectory whose next
 connection is its end) is not re-planned.
+
+A changed operator command (``regenerate_on_command``, ``command``): the next request is due
+at once rather than at the next period, with the same t2 rules (inside the executing step,
+whatever ``regeneration_period``, at most every ``command_request_interval``; while standing,
+without waiting for ``standing_request_period``). It stays due until a request goes out after
+the change, so a change too late in a step is taken by the step's own request. The footprint
+planner plans from the command in force when the plan request reaches it, so the request
+after a change is what brings the change to the footprints; waiting for the next period cost
+a median 0.1 s of the 0.2 s period.
 """
 
 import enum
 from dataclasses import dataclass
+
+import numpy as np
 
 from .params import ScheduleParams
 from .sampling import ceil_to_tick
@@ -66,6 +77,8 @@ class RequestScheduler:
         self._requests = []
         self._last_standing = None
         self._last_regeneration = None
+        self._command_reference = {"twist": np.zeros(3), "step_cycle": None}
+        self._command_pending = False
 
     @property
     def requests(self):
@@ -83,11 +96,32 @@ class RequestScheduler:
         """Requests still waiting for an answer."""
         return [r for r in self._requests if r.state is RequestState.OPEN]
 
+    def command(self, kind, values):
+        """The operator's command changed or was re-sent: ``kind`` "twist" with ``values``
+        (vx [m/s], vy [m/s], yaw rate [rad/s]) from /cmd_vel, or "step_cycle" with the cycle
+        [s]. Returns True when it counts as a change (module docstring): the next request is
+        then due at once (with ``regenerate_on_command``)."""
+        values = np.atleast_1d(np.asarray(values, dtype=float))
+        if not np.all(np.isfinite(values)):
+            return False     # the planner refuses it too: nothing to re-plan for
+        ref = self._command_reference.get(kind, False)
+        if ref is False:
+            raise ValueError(f"unknown command kind {kind!r}")
+        if ref is not None and np.max(np.abs(values - ref)) < self.params.command_change_min:
+            return False
+        self._command_reference[kind] = values
+        self._command_pending = True
+        return True
+
+    def _command_due(self):
+        return self.params.regenerate_on_command and self._command_pending
+
     def _issue(self, t2, connected_to, now):
         if self.find(t2) is not None:
             return None  # exactly one request per t2
         req = GenerationRequest(t2=float(t2), connected_to=connected_to, issued_at=float(now))
         self._requests.append(req)
+        self._command_pending = False    # this request plans from the command in force
         return req
 
     def due(self, now, tail, enabled=True):
@@ -102,7 +136,7 @@ class RequestScheduler:
             return None
         p = self.params
         if tail is None or now >= tail.end_time:
-            if (self._last_standing is not None
+            if (self._last_standing is not None and not self._command_due()
                     and now - self._last_standing < p.standing_request_period - 1e-9):
                 return None
             req = self._issue(ceil_to_tick(now + p.generation_budget, p.tick), "", now)
@@ -118,12 +152,15 @@ class RequestScheduler:
     def _regeneration(self, now, tail):
         """The request inside the executing step that is due at ``now`` (module docstring)."""
         p = self.params
-        if p.regeneration_period <= 0.0 or tail.start_time > now or self.open_requests():
+        on_command = self._command_due()
+        if p.regeneration_period <= 0.0 and not on_command:
+            return None
+        if tail.start_time > now or self.open_requests():
             return None
         if tail.next_connection_time >= tail.end_time - 1e-9:
             return None      # a stop (its "next connection" is its end): nothing to re-plan
-        if (self._last_regeneration is not None
-                and now - self._last_regeneration < p.regeneration_period - 1e-9):
+        wait = p.command_request_interval if on_command else p.regeneration_period
+        if self._last_regeneration is not None and now - self._last_regeneration < wait - 1e-9:
             return None
         times = tail.times
         ahead = times[times >= now + p.regeneration_budget - 1e-9]
