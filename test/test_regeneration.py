@@ -40,3 +40,25 @@ def test_regeneration_every_0_2_s_keeps_every_splice_continuous(tmp_path):
     # answer on a loaded machine is allowed once.
     assert sum(dropped.values()) <= 1, summary["updates_rejected"]
     assert sum(summary["updates_rejected"].values()) <= 3, summary["updates_rejected"]
+
+
+def test_a_changed_command_is_re_planned_at_once_inside_the_step(tmp_path):
+    """Once per step (``regeneration_period`` 0) with ``regenerate_on_command``: each command
+    change is asked for at once, inside the executing step, so its footprints come within a
+    plan's round trip (per step they waited for the step's own request, a median 0.55 s in
+    bench/latency.py), and the extra re-plans are one or so per change, not every period."""
+    params = sim_params("sole")
+    params["trajectory_manager"] = {"regeneration_period": 0.0, "regenerate_on_command": True}
+    with soak.System(SCENARIO, str(tmp_path), params, log=lambda *a: None,
+                     domain_id=int(os.environ["ROS_DOMAIN_ID"])) as system:
+        assert system.spin(wall_timeout=1200.0)
+        summary = system.summary()
+    assert not summary["fell"], summary.get("fall_reasons")
+    assert summary["node_crashes"] == 0
+    assert summary["command_to_footprint_latency_s_median"] <= 0.1, summary
+    steps, accepted = summary["steps"], summary["updates_accepted"]
+    changes = len(SCENARIO) - 1
+    assert steps + 1 <= accepted <= steps + 2 * changes, (steps, accepted)
+    assert summary["splice_position_jump_max_rad"] < 1e-6
+    assert summary["splice_velocity_jump_max_rad_s"] < 0.01
+    assert sum(summary["updates_rejected"].values()) <= 1, summary["updates_rejected"]

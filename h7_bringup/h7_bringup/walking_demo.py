@@ -260,7 +260,7 @@ class Monitor(Node):
         self.accepted, self.rejected = 0, {}
         self.jumps = []                # (position, velocity) at each accepted splice
         self.generation = []           # generation stats per accepted trajectory
-        self.footprint_times = []      # sim time of every /walking/footprints
+        self.footprint_times = []      # sim time of arrival of every /walking/footprints
         self.command_changes = []      # sim time of every command change
         self.cmd_log = []              # (sim time, vx, vy, wz, step cycle) of every change
         self.last_cmd = None
@@ -389,7 +389,9 @@ class Monitor(Node):
                 self.generation.append(g)
 
     def _on_footprints(self, msg):
-        self.footprint_times.append(self._t(msg.header.stamp))
+        # Arrival, not the stamp: a re-plan inside a step is stamped with that step's planner
+        # time, before the command change it may answer.
+        self.footprint_times.append(self.now)
 
     def _on_root_path(self, msg):
         if msg.poses:
