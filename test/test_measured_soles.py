@@ -176,8 +176,8 @@ def test_a_stance_sole_turned_and_slid_on_the_floor_is_planned_from_where_it_is(
     assert key in system.mon.accepted_starts, "the walk from the measured soles was not taken"
     t_land, side, *planned = system.mon.landing_poses[key][0]
     assert side == swing_side and np.allclose(planned, first, atol=1e-9)
-    # The re-plans of that step inside it, anchored on the measured support sole, move the
-    # landing by millimetres at most (the command is constant).
+    # Re-plans of that step inside it (with regeneration inside a step) keep its soles, so the
+    # landing moves by millimetres at most (the command is constant).
     (executed,) = [lp for lp in system.mon.executed_landings() if abs(lp[0] - t_land) < 1e-6]
     assert executed[1] == swing_side, executed
     assert np.hypot(*(np.array(executed[2:4]) - first[:2])) < 0.005, (executed, first)
@@ -191,6 +191,7 @@ def test_a_stance_sole_turned_and_slid_on_the_floor_is_planned_from_where_it_is(
     used = summary["plans_from_measured_soles"]
     # At most the first plan may come before the generator's first estimate (discovery).
     assert used["none_before_first_use"] <= 1, used
-    assert used["used"] + used["none_before_first_use"] >= summary["updates_accepted"], used
+    assert (used["used"] + used["inside_step"] + used["none_before_first_use"]
+            >= summary["updates_accepted"]), used
     assert set(used["not_used"]) <= {"none"}, used
     assert used["not_used"].get("none", 0) == used["none_before_first_use"], used

@@ -47,7 +47,8 @@ def test_plans_start_from_the_measured_soles(summary):
     used = summary["plans_from_measured_soles"]
     # At most the first plan may come before the generator's first estimate (discovery).
     assert used["none_before_first_use"] <= 1, used
-    assert used["used"] + used["none_before_first_use"] >= summary["updates_accepted"], used
+    assert (used["used"] + used["inside_step"] + used["none_before_first_use"]
+            >= summary["updates_accepted"]), used
     odo = summary["odometry_vs_odom"]
     assert odo["position_error_end_ratio"] <= 0.02, odo
     assert abs(odo["yaw_error_end_deg"]) <= 0.5, odo

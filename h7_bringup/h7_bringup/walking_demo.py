@@ -691,6 +691,9 @@ def measured_soles_summary(mon, od):
         # Plans made before the generator's first estimate arrived (DDS discovery at start-up):
         # the robot still stands on its reset pose then, which is what they plan from.
         "none_before_first_use": sum(1 for k in kinds[:first_use] if k == "none"),
+        # Re-plans inside a step keep the executing plan's soles, which its t2 request
+        # anchored on the measured ones (pattern_generator/online_generator.py).
+        "inside_step": sum(1 for k in kinds if k == "inside_step"),
         "not_used": {k: sum(1 for g in mon.generation if g.get("measured_soles") == k)
                      for k in ("none", "stale", "too_far", "off", "")
                      if any(g.get("measured_soles") == k for g in mon.generation)}}

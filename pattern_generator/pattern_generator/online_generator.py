@@ -127,9 +127,9 @@ class OnlineGenerator:
         self.arm_preset = "arms_down"
         self.payload = ()
         self.pending = {}                     # plan request stamp [ns] -> PlanRequest
-        self.plan_times = OrderedDict()       # trajectory id -> planner time of its first step
-        self.step_origins = OrderedDict()     # trajectory id -> its first step's P at that
-        #                                       step's t2 (Footprint, odom)
+        # trajectory id -> (planner time [s] of its first step, that step's P at its t2
+        # (Footprint, odom))
+        self.step_plans = OrderedDict()
         self.held = []                        # (release sim time, Publish) for the delay hook
         self.counter = 0
         self.executed_q = None                # last /walking/executed positions (36,) [rad]
@@ -255,7 +255,7 @@ class OnlineGenerator:
             # Inside the executing step the planner re-plans that step: the same stance and
             # planner time as when the step was planned (its velocity ramp starts from the
             # same state), the step's landing as P, and its landing time kept.
-            plan_time = self.plan_times.get(executing_id, traj.start_time)
+            plan_time = self.step_plans.get(executing_id, (traj.start_time,))[0]
             landing_time = inside
             ds = st.double_support_share
             cycle = traj.steps[0].single_support / (1.0 - ds)
@@ -264,13 +264,13 @@ class OnlineGenerator:
         poses = [(side, conn.feet[side].x, conn.feet[side].y, conn.feet[side].yaw)
                  for side in (conn.next_swing, other(conn.next_swing))]
         p = conn.previous_next_landing
-        if inside is not None and executing_id in self.step_origins:
+        if inside is not None and executing_id in self.step_plans:
             # Figure 3b's P inside a step is the step's P at its t2, not where the last
             # re-plan moved the landing: the planner's first_landing_max_shift then bounds
             # the move over the step's t2 and all of its re-plans, as per step (re-plans every
             # 0.2 s had moved a landing 15 cm in one step, 4 cm at a time, and the robot
             # fell). Re-plans inside a step are not re-anchored, so it is in their frame.
-            p = self.step_origins[executing_id]
+            p = self.step_plans[executing_id][1]
         if p is not None and not standing:
             poses.append((p.side, p.x, p.y, p.yaw))
         ask = PlanAsk(key, STANDING if standing else WALKING, poses)
@@ -402,7 +402,8 @@ class OnlineGenerator:
         # The first step's P at its t2 (Figure 3b: its landing moved at most
         # first_landing_max_shift from there), kept through the re-plans inside it.
         if pending.plan_time is not None:
-            origin = self.step_origins.get(conn.trajectory_id, traj.steps[0].footprint)
+            origin = self.step_plans.get(conn.trajectory_id,
+                                         (None, traj.steps[0].footprint))[1]
         elif conn.previous_next_landing is not None and not standing:
             origin = conn.previous_next_landing
         else:
@@ -420,12 +421,9 @@ class OnlineGenerator:
         the manager accepted."""
         history = self.settings.history
         self.trajectories[traj.trajectory_id] = traj
-        self.plan_times[traj.trajectory_id] = plan_time
-        self.step_origins[traj.trajectory_id] = origin
-        while len(self.plan_times) > 2 * history:
-            self.plan_times.pop(next(iter(self.plan_times)))
-        while len(self.step_origins) > 2 * history:
-            self.step_origins.pop(next(iter(self.step_origins)))
+        self.step_plans[traj.trajectory_id] = (plan_time, origin)
+        while len(self.step_plans) > 2 * history:
+            self.step_plans.pop(next(iter(self.step_plans)))
         while len(self.trajectories) > history:
             oldest = next(iter(self.trajectories))
             if oldest == self.accepted:
