@@ -51,20 +51,23 @@ def schedule_for(seed, changes, period=(3.0, 5.0)):
 
 
 def measure(probe):
-    plans = np.array([r[0] for r in probe.footprints]) if probe.footprints else np.zeros(0)
-    asked = np.array([r[0] for r in probe.requests_plan]) if probe.requests_plan else np.zeros(0)
+    """Per change after the probe's first command (at rest): the latencies [s, sim].
+    "After the change" is by the probe's arrival order: with regenerate_on_command the request
+    goes out within the /clock period of the change, at the same sim time."""
+    plans = [(t, seq) for t, _, seq in probe.footprints]
+    asked = [seq for _, _, seq in probe.requests_plan]
     accepted = sorted(s for _, s in probe.accepted)
     rows = []
-    for tc, cmd in probe.changes[1:]:
+    for tc, cmd, seq_c in probe.changes[1:]:
         # The first footprints answering a plan request made after the change.
-        first_ask = asked[asked > tc]
-        a = plans[plans >= first_ask[0]] if first_ask.size else np.zeros(0)
-        lat_a = float(a[0] - tc) if a.size else None
+        first_ask = [s for s in asked if s > seq_c]
+        a = [t for t, s in plans if first_ask and s > first_ask[0]]
+        lat_a = float(a[0] - tc) if a else None
         # First accepted trajectory whose generation was requested after the change (by its
         # connection time t2: a plan request inside a step is stamped with that step's
         # planner time instead).
-        starts = [t2 for at, t2 in probe.requests_generation if at > tc
-                  and any(abs(t2 - s) < 1e-6 for s in accepted)]
+        starts = [t2 for _, t2, s in probe.requests_generation if s > seq_c
+                  and any(abs(t2 - a2) < 1e-6 for a2 in accepted)]
         lat_b = float(min(starts) - tc) if starts else None
         rows.append({"time": tc, "step_cycle": cmd[3], "footprint_latency_s": lat_a,
                      "motion_latency_s": lat_b,

@@ -39,12 +39,16 @@ class Probe(Node):
         self.clock_wall = []          # wall time of every /clock
         self.clock_sim = []
         self.diag = []                # (wall, name, values)
-        self.footprints = []          # (sim time of arrival, request t2)
+        # Records carry the probe's arrival order ``seq`` (one executor thread): a request
+        # seen after the probe published a change, in the same 5 ms /clock period, has the
+        # change's sim time but a later seq.
+        self.seq = 0
+        self.footprints = []          # (sim time of arrival, request t2, seq)
         self.accepted = []            # (sim arrival, start_time)
         self.generation = []          # (start_time, trajectory_id, connected_to)
-        self.requests_plan = []       # (sim time, stamp) plan requests seen
-        self.requests_generation = []  # (sim time, t2) generation requests seen
-        self.changes = []             # (sim time, command)
+        self.requests_plan = []       # (sim time, stamp, seq) plan requests seen
+        self.requests_generation = []  # (sim time, t2, seq) generation requests seen
+        self.changes = []             # (sim time, command, seq)
         self.odom = []
         self._last = None
         self.pub_cmd = self.create_publisher(Twist, "/cmd_vel", 10)
@@ -58,6 +62,10 @@ class Probe(Node):
                                  self._on_generation_request, 10)
         self.create_subscription(Odometry, "/odom", self._on_odom, 50)
         self.create_timer(0.02, self._on_timer)
+
+    def _next(self):
+        self.seq += 1
+        return self.seq
 
     @staticmethod
     def _t(stamp):
@@ -76,13 +84,13 @@ class Probe(Node):
                 self.accepted.append((self.now, float(values.get("start_time", "nan"))))
 
     def _on_fp(self, msg):
-        self.footprints.append((self.now, self._t(msg.header.stamp)))
+        self.footprints.append((self.now, self._t(msg.header.stamp), self._next()))
 
     def _on_plan_request(self, msg):
-        self.requests_plan.append((self.now, self._t(msg.header.stamp)))
+        self.requests_plan.append((self.now, self._t(msg.header.stamp), self._next()))
 
     def _on_generation_request(self, msg):
-        self.requests_generation.append((self.now, self._t(msg.stamp)))
+        self.requests_generation.append((self.now, self._t(msg.stamp), self._next()))
 
     def _on_odom(self, msg):
         p, q = msg.pose.pose.position, msg.pose.pose.orientation
@@ -97,7 +105,7 @@ class Probe(Node):
         cmd = tuple(self.schedule(self.now - self.t0))
         if cmd != self._last:
             self._last = cmd
-            self.changes.append((self.now, cmd))
+            self.changes.append((self.now, cmd, self._next()))
         tw = Twist()
         tw.linear.x, tw.linear.y, tw.angular.z = cmd[0], cmd[1], cmd[2]
         self.pub_cmd.publish(tw)

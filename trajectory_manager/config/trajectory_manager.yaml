@@ -26,7 +26,7 @@ trajectory_manager:
     # A changed /cmd_vel or /walking/step_cycle makes the next request due at once instead of
     # at the next period: inside the executing step (whatever regeneration_period, with the
     # same t2 rules) and while standing.
-    regenerate_on_command: false
+    regenerate_on_command: true
     # [m/s, rad/s, s] a command is changed when vx, vy, the yaw rate or the step cycle moved at
     # least this far from the one that last triggered a request.
     command_change_min: 0.01

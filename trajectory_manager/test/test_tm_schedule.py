@@ -255,7 +255,8 @@ def test_a_changed_command_while_standing_asks_without_waiting_for_the_period():
 
 
 def test_commands_change_nothing_unless_asked_to_and_bad_values_are_ignored():
-    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.0)
+    p = ScheduleParams(generation_budget=0.25, regeneration_period=0.0,
+                       regenerate_on_command=False)
     out, changed = _with_commands(RequestScheduler(p), _step_tail(),
                                   {70: ("twist", (0.2, 0.0, 0.1))})
     assert changed == [(pytest.approx(1.07), True)] and [round(t, 3) for t, _ in out] == [1.75]

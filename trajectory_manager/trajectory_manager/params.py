@@ -42,7 +42,8 @@ class ScheduleParams:
         trajectory runs on).
     regenerate_on_command: a changed operator command (/cmd_vel or /walking/step_cycle) makes
         the next request due at once instead of at the next period: inside the executing step
-        (whatever ``regeneration_period``) and while standing.
+        (whatever ``regeneration_period``) and while standing (true, the default: with once per
+        step, a command change then reaches the footprints in a plan's round trip).
     command_change_min [m/s, rad/s, s]: a command is changed when one of its components (vx,
         vy, yaw rate, step cycle) moved at least this far from the one that last triggered a
         request (a teleop re-sending the same stick position is not a change).
@@ -55,7 +56,7 @@ class ScheduleParams:
     tick: float = 0.001
     regeneration_period: float = 0.0
     regeneration_budget: float = 0.15
-    regenerate_on_command: bool = False
+    regenerate_on_command: bool = True
     command_change_min: float = 0.01
     command_request_interval: float = 0.05
 
