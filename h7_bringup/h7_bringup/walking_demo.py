@@ -261,7 +261,9 @@ class Monitor(Node):
         self.jumps = []                # (position, velocity) at each accepted splice
         self.generation = []           # generation stats per accepted trajectory
         self.footprint_times = []      # sim time of arrival of every /walking/footprints
-        self.command_changes = []      # sim time of every command change
+        # (sim time, footprints received before it) of every command change: a re-plan on a
+        # change can arrive in the same /clock period, so "after" is by arrival order.
+        self.command_changes = []
         self.cmd_log = []              # (sim time, vx, vy, wz, step cycle) of every change
         self.last_cmd = None
         self.executed = []
@@ -513,7 +515,7 @@ class Monitor(Node):
             self.cmd_log.append((self.now, seg.vx, seg.vy, seg.wz, seg.step_cycle))
         if cmd != self.last_cmd:
             if self.last_cmd is None or cmd[:4] != self.last_cmd[:4]:
-                self.command_changes.append(self.now)
+                self.command_changes.append((self.now, len(self.footprint_times)))
             self.last_cmd = cmd
             self.get_logger().info(f"t={self.now - self.t0:.1f} s: {seg.label} {cmd}")
         if not self.teleop:
@@ -645,13 +647,7 @@ def summarize(mon, wall_s, sim_s, sole_length, sole_width):
                              & (np.abs(a[:, 3]) <= sole_width / 2)))
     out["single_support_samples"] = total
     out["zmp_inside_support_share"] = inside / total if total else None
-    # Latency from a command change to the first footprint plan made after it.
-    lat = []
-    fts = np.array(mon.footprint_times)
-    for tc in mon.command_changes[1:]:
-        later = fts[fts > tc] if fts.size else fts
-        if later.size:
-            lat.append(later[0] - tc)
+    lat = command_footprint_latencies(mon.command_changes, mon.footprint_times)
     if lat:
         out["command_to_footprint_latency_s_median"] = float(np.median(lat))
         out["command_to_footprint_latency_s_max"] = float(np.max(lat))
@@ -703,6 +699,14 @@ def measured_soles_summary(mon, od):
             "correction_median_m": float(np.median(d)), "correction_max_m": float(d.max()),
             "correction_yaw_max_deg": float(np.degrees(np.abs(corr[:, 2]).max()))})
     return out
+
+
+def command_footprint_latencies(changes, footprint_times):
+    """Latency [s, sim] from each command change but the first (the start, from rest) to the
+    first /walking/footprints received after it. ``changes``: [(sim time [s], footprints
+    received before it)]; ``footprint_times``: their arrival sim times [s], in order."""
+    return [footprint_times[seen] - tc for tc, seen in changes[1:]
+            if len(footprint_times) > seen]
 
 
 def command_following_summary(mon, od):
