@@ -270,3 +270,20 @@ def test_commands_change_nothing_unless_asked_to_and_bad_values_are_ignored():
         ScheduleParams(regenerate_on_command="yes").validate()
     with pytest.raises(InvalidParameter):
         ScheduleParams(command_request_interval=-0.1).validate()
+
+
+def test_a_change_while_a_standing_request_is_open_waits_for_its_answer():
+    """Standing, a change 5 ms after a periodic request does not race it with a second one:
+    it asks as soon as that one is answered (here: nothing to do, the old command)."""
+    sched = RequestScheduler(_on_command(standing_request_period=0.25))
+    issued = []
+    for k in range(200):
+        now = round(0.0005 + k * TICK, 9)
+        if k == 105:
+            sched.command("twist", (0.1, 0.0, 0.0))
+        if k == 140:
+            issued[-1][1].state = issued[-1][1].state.NO_MOTION
+        req = sched.due(now, None)
+        if req is not None:
+            issued.append((now, req))
+    assert [round(t, 4) for t, _ in issued] == [0.0005, 0.1405]

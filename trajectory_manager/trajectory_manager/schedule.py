@@ -18,7 +18,7 @@ connection is its end) is not re-planned.
 A changed operator command (``regenerate_on_command``, ``command``): the next request is due
 at once rather than at the next period, with the same t2 rules (inside the executing step,
 whatever ``regeneration_period``, at most every ``command_request_interval``; while standing,
-without waiting for ``standing_request_period``). It stays due until a request goes out after
+without waiting for ``standing_request_period`` once no standing request is open). It stays due until a request goes out after
 the change, so a change too late in a step is taken by the step's own request. The footprint
 planner plans from the command in force when the plan request reaches it, so the request
 after a change is what brings the change to the footprints; waiting for the next period cost
@@ -136,7 +136,10 @@ class RequestScheduler:
             return None
         p = self.params
         if tail is None or now >= tail.end_time:
-            if (self._last_standing is not None and not self._command_due()
+            # A change asks at once unless a standing request is still open: two from
+            # standing would race, and the one not accepted first is dropped as stale.
+            at_once = self._command_due() and not self.open_requests()
+            if (self._last_standing is not None and not at_once
                     and now - self._last_standing < p.standing_request_period - 1e-9):
                 return None
             req = self._issue(ceil_to_tick(now + p.generation_budget, p.tick), "", now)
