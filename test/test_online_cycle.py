@@ -19,6 +19,8 @@ def test_walks_without_falling(summary):
     assert_no_fall(summary)
     assert summary["steps_walked"] >= 8
     assert all(summary["nodes_alive_at_end"].values()), summary["nodes_alive_at_end"]
+    # The whole scenario ran (not cut by the wall-time deadline).
+    assert summary["scenario_completed"]
 
 
 def test_updates_every_step_and_splices_seamlessly(summary):

@@ -923,8 +923,16 @@ def run(scenario=FULL_SCENARIO, out_dir="out/demo", record=True, gui=False, doma
                 break
         wall = time.monotonic() - wall0
         sim = (mon.now - sim0) if sim0 is not None else 0.0
+        completed = mon.t0 is not None and mon.script_time >= duration
+        if not completed:
+            # A loaded machine (real-time factor far below the usual 0.3-0.7) can reach the
+            # wall-time deadline first: the figures then cover only part of the scenario.
+            log(f"demo: WARNING: stopped at {mon.script_time:.1f} of {duration:.1f} s of the "
+                f"scenario (wall-time deadline, or a node exited): the summary covers only "
+                f"that part")
         g = h7.leg_geometry()
         summary = summarize(mon, wall, sim, g.sole_length, g.sole_width)
+        summary["scenario_completed"] = completed
         summary["scenario"] = [s.__dict__ for s in scenario]
         summary["sim_bridge_params"] = dict((extra_params or {}).get("h7_sim_bridge", {}))
         summary["node_params"] = {n: dict(p) for n, p in (extra_params or {}).items()
