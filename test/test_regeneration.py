@@ -19,15 +19,22 @@ SCENARIO = (Segment(2.0, label="stand"), Segment(5.0, 0.12, label="forward"),
             Segment(3.0, label="stop"))
 
 
-def test_regeneration_every_0_2_s_keeps_every_splice_continuous(tmp_path):
+def _walk(tmp_path, manager_params):
+    """The scenario's soak summary with these trajectory_manager parameters (no fall, no
+    crash)."""
     params = sim_params("sole")
-    params["trajectory_manager"] = {"regeneration_period": 0.2}
+    params["trajectory_manager"] = manager_params
     with soak.System(SCENARIO, str(tmp_path), params, log=lambda *a: None,
                      domain_id=int(os.environ["ROS_DOMAIN_ID"])) as system:
         assert system.spin(wall_timeout=1200.0)
         summary = system.summary()
     assert not summary["fell"], summary.get("fall_reasons")
     assert summary["node_crashes"] == 0
+    return summary
+
+
+def test_regeneration_every_0_2_s_keeps_every_splice_continuous(tmp_path):
+    summary = _walk(tmp_path, {"regeneration_period": 0.2})
     steps, accepted = summary["steps"], summary["updates_accepted"]
     # Per step the walk takes one update a step (16 here); inside the steps it takes about
     # three (51 measured): at least twice as many as steps means the steps were re-planned.
@@ -47,14 +54,7 @@ def test_a_changed_command_is_re_planned_at_once_inside_the_step(tmp_path):
     change is asked for at once, inside the executing step, so its footprints come within a
     plan's round trip (per step they waited for the step's own request, a median 0.55 s in
     bench/latency.py), and the extra re-plans are one or so per change, not every period."""
-    params = sim_params("sole")
-    params["trajectory_manager"] = {"regeneration_period": 0.0, "regenerate_on_command": True}
-    with soak.System(SCENARIO, str(tmp_path), params, log=lambda *a: None,
-                     domain_id=int(os.environ["ROS_DOMAIN_ID"])) as system:
-        assert system.spin(wall_timeout=1200.0)
-        summary = system.summary()
-    assert not summary["fell"], summary.get("fall_reasons")
-    assert summary["node_crashes"] == 0
+    summary = _walk(tmp_path, {"regeneration_period": 0.0, "regenerate_on_command": True})
     assert summary["command_to_footprint_latency_s_median"] <= 0.1, summary
     steps, accepted = summary["steps"], summary["updates_accepted"]
     changes = len(SCENARIO) - 1
