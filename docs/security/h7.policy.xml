@@ -58,6 +58,7 @@
           </topics>
           <topics subscribe="ALLOW">
             <topic>clock</topic>
+            <topic>cmd_vel</topic>
             <topic>imu</topic>
             <topic>joint_states</topic>
             <topic>l_sole/wrench</topic>
@@ -65,6 +66,7 @@
             <topic>walking/desired_zmp</topic>
             <topic>walking/joint_trajectory</topic>
             <topic>walking/root_trajectory</topic>
+            <topic>walking/step_cycle</topic>
             <topic>walking/trajectory_info</topic>
           </topics>
           <services reply="ALLOW">
