@@ -18,8 +18,9 @@ connection is its end) is not re-planned.
 A changed operator command (``regenerate_on_command``, ``command``): the next request is due
 at once rather than at the next period, with the same t2 rules (inside the executing step,
 whatever ``regeneration_period``, at most every ``command_request_interval``; while standing,
-without waiting for ``standing_request_period`` once no standing request is open). It stays due until a request goes out after
-the change, so a change too late in a step is taken by the step's own request. The footprint
+without waiting for ``standing_request_period`` once no standing request is open). It stays
+due until a request goes out after the change, so a change too late in a step is taken by
+the step's own request. The footprint
 planner plans from the command in force when the plan request reaches it, so the request
 after a change is what brings the change to the footprints; waiting for the next period cost
 a median 0.1 s of the 0.2 s period.
