@@ -60,9 +60,9 @@ def measure(probe):
     rows = []
     for tc, cmd, seq_c in probe.changes[1:]:
         # The first footprints answering a plan request made after the change.
-        first_ask = [s for s in asked if s > seq_c]
-        a = [t for t, s in plans if first_ask and s > first_ask[0]]
-        lat_a = float(a[0] - tc) if a else None
+        first_ask = next((s for s in asked if s > seq_c), None)
+        a = next((t for t, s in plans if first_ask is not None and s > first_ask), None)
+        lat_a = None if a is None else float(a - tc)
         # First accepted trajectory whose generation was requested after the change (by its
         # connection time t2: a plan request inside a step is stamped with that step's
         # planner time instead).

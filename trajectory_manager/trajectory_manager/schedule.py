@@ -20,10 +20,9 @@ at once rather than at the next period, with the same t2 rules (inside the execu
 whatever ``regeneration_period``, at most every ``command_request_interval``; while standing,
 without waiting for ``standing_request_period`` once no standing request is open). It stays
 due until a request goes out after the change, so a change too late in a step is taken by
-the step's own request. The footprint
-planner plans from the command in force when the plan request reaches it, so the request
-after a change is what brings the change to the footprints; waiting for the next period cost
-a median 0.1 s of the 0.2 s period.
+the step's own request. The footprint planner plans from the command in force when the plan
+request reaches it, so the request after a change is what brings the change to the
+footprints; waiting for the next period cost a median 0.1 s of the 0.2 s period.
 """
 
 import enum
@@ -105,9 +104,9 @@ class RequestScheduler:
         values = np.atleast_1d(np.asarray(values, dtype=float))
         if not np.all(np.isfinite(values)):
             return False     # the planner refuses it too: nothing to re-plan for
-        ref = self._command_reference.get(kind, False)
-        if ref is False:
+        if kind not in self._command_reference:
             raise ValueError(f"unknown command kind {kind!r}")
+        ref = self._command_reference[kind]
         if ref is not None and np.max(np.abs(values - ref)) < self.params.command_change_min:
             return False
         self._command_reference[kind] = values
