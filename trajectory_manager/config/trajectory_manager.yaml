@@ -16,7 +16,8 @@ trajectory_manager:
     tick: 0.001
     # [s] while walking, also ask for a trajectory connecting inside the executing step this
     # often (a command or the measured soles reach the footprints sooner); 0: once per step,
-    # at its t2, as in the paper (the default; 0.2 s is not the default yet: README
+    # at its t2, as in the paper, plus a re-plan on each command change with
+    # regenerate_on_command (the default; 0.2 s is not the default yet: README
     # "Regeneration inside a step").
     regeneration_period: 0.0
     # [s] how far ahead a request inside a step connects (its t2 - t1), at most
