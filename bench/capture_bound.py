@@ -1,7 +1,7 @@
 """The capturability bound of bench/push.py's pushes: the largest impulse that a ZMP anywhere
 inside the support could survive, per phase and direction, for three sets of means.
 
-    python bench/capture_bound.py [--json] [--edge-margin 0.015]
+    python bench/capture_bound.py [--json] [--edge-margin 0.015] [--compare docs/push_table.json]
 
 prints the table (unless --json) and, last, one JSON line {"means": {means: {"min_Ns",
 "by_direction", "by_phase"}}, ...}, bench/push.py's shape.
@@ -205,16 +205,41 @@ def run(phases, edge_margin=0.0, means=MEANS):
     return out
 
 
+def compare(result, table):
+    """{controller: {"min_share", "by_phase"}}: each measured limit of ``table`` (bench/push.py's
+    JSON object) as a share of this bound's ``ankle`` cell at the same phase and direction
+    (a phase the bound has no row for is left out)."""
+    ankle = {row["phase"]: row for row in result["ankle"]["by_phase"]}
+    out = {}
+    for name, c in table["controllers"].items():
+        rows = []
+        for row in c["by_phase"]:
+            b = ankle.get(row["phase"])
+            if b is None:
+                continue
+            rows.append({"phase": row["phase"], **{
+                d: round(row[d] / b[d], 3) for d in DIRECTIONS if d in row and b[d] > 0.0}})
+        shares = [v for r in rows for k, v in r.items() if k != "phase"]
+        out[name] = {"min_share": min(shares) if shares else None, "by_phase": rows}
+    return out
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--json", action="store_true", help="print only the JSON line")
     ap.add_argument("--edge-margin", type=float, default=0.0,
                     help="[m] the ZMP stays this far inside each sole (the balancer: 0.015)")
+    ap.add_argument("--compare", default="",
+                    help="bench/push.py --json output: print its limits as shares of the bound")
     args = ap.parse_args(argv)
     phases = [i / 8 for i in range(8)]
     result = run(phases, args.edge_margin)
-    line = json.dumps({"means": result, "edge_margin_m": args.edge_margin,
-                       "com_height_m": COM_HEIGHT, "mass_kg": round(robot_mass(), 3)})
+    out = {"means": result, "edge_margin_m": args.edge_margin, "com_height_m": COM_HEIGHT,
+           "mass_kg": round(robot_mass(), 3)}
+    if args.compare:
+        with open(args.compare) as f:
+            out["measured_share_of_ankle_bound"] = compare(result, json.load(f))
+    line = json.dumps(out)
     if not args.json:
         print(f"mass {robot_mass():.1f} kg, LIPM height {COM_HEIGHT} m, push "
               f"{PUSH_DURATION} s, edge margin {args.edge_margin} m; largest impulse [N s] "
@@ -224,6 +249,11 @@ def main(argv=None):
             for row in r["by_phase"]:
                 print(f"   phase {row['phase']:.3f}: " + " / ".join(
                     f"{row[d]:5.1f}" for d in DIRECTIONS))
+        for name, c in out.get("measured_share_of_ankle_bound", {}).items():
+            print(f"{name} / ankle bound: min {c['min_share']}")
+            for row in c["by_phase"]:
+                print(f"   phase {row['phase']:.3f}: " + " / ".join(
+                    f"{row.get(d, float('nan')):5.2f}" for d in DIRECTIONS))
     print(line)
     return 0
 

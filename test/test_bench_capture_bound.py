@@ -103,3 +103,17 @@ def test_a_push_towards_the_stance_foot_early_in_its_single_support_is_bounded(t
     assert all(row[m]["left"] < 15.0 for m in cb.MEANS)
     assert row["stepping"]["left"] - row["ankle"]["left"] < 0.5
     assert row["stepping_timing"]["right"] - row["ankle"]["right"] > 10.0
+
+
+def test_measured_limits_are_compared_cell_by_cell(table):
+    """--compare: a push table's limits as shares of the ankle bound at the same cell; a
+    phase the bound has no row for is left out."""
+    b = table["ankle"]["by_phase"]
+    measured = {"controllers": {"x": {"by_phase": [
+        {"phase": 0.0, "forward": b[0]["forward"], "left": b[0]["left"] / 2},
+        {"phase": 0.3, "forward": 1.0}]}}}
+    out = cb.compare(table, measured)["x"]
+    assert [r["phase"] for r in out["by_phase"]] == [0.0]
+    assert out["by_phase"][0]["forward"] == pytest.approx(1.0, abs=1e-3)
+    assert out["by_phase"][0]["left"] == pytest.approx(0.5, abs=1e-3)
+    assert out["min_share"] == pytest.approx(0.5, abs=1e-3)
