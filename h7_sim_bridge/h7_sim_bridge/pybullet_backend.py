@@ -28,6 +28,7 @@ Choices (measured numbers in README.md):
   centre of mass where it was, which is wrong for a hand-held object.
 """
 
+import copy
 import dataclasses
 import logging
 import math
@@ -486,17 +487,20 @@ class PyBulletBackend(SimBackend):
         return push
 
     def save_state(self):
-        """A token restoring physics, time, servo and balancer state (``restore_state``)."""
+        """A token restoring physics, time, servo, balancer and sensor-noise state
+        (``restore_state``): the same references after a restore give the same run."""
         self._check_open()
         sid = p.saveState(physicsClientId=self._client)
         bal = None if self.balancer is None else self.balancer.state()
         return (sid, self._ticks, self._q_ref.copy(), self._dq_ref.copy(), bal,
-                list(self._delay), self._v_prev, self._zmp_in_base)
+                list(self._delay), self._v_prev, self._zmp_in_base,
+                copy.deepcopy(self._rng.bit_generator.state))
 
     def restore_state(self, token):
         self._check_open()
-        sid, ticks, q, dq, bal, delay, v_prev, zmp = token
+        sid, ticks, q, dq, bal, delay, v_prev, zmp, rng = token
         p.restoreState(stateId=sid, physicsClientId=self._client)
+        self._rng.bit_generator.state = copy.deepcopy(rng)
         self._ticks, self._q_ref, self._dq_ref = ticks, q.copy(), dq.copy()
         if bal is not None:
             self.balancer.restore(bal)
