@@ -84,6 +84,9 @@ h7_sim_bridge:
       servo_latency: 0.0       # [s] the robot's servo reference-to-motor delay; the foot
                                # damping gain is divided by 1 + servo_latency / damping_latency
       damping_latency: 0.0025  # [s] the loop latency damping_gain is tuned for
+      push_dcm_error: 0.02     # [m] DCM error (either axis) from which a push lifts that
+                               # division, linearly over push_ramp more
+      push_ramp: 0.01          # [m]
       swing_leak_time: 0.1     # [s] a foot in the air returns to its reference
       force_gain: 2.0e-5       # [m/(N s)] leg length difference rate per N force error
       force_leak_time: 1.0     # [s]

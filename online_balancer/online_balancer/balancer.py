@@ -16,8 +16,9 @@ Methods (named after their papers, SI units throughout):
 3. **ZMP distribution** (Kajita et al., IROS 2010, III-B; zmp_distribution.py): per-foot CoP
    targets inside the soles and force shares.
 4. **Foot damping** (Kajita 2010 III-C, ankle torque control): each loaded sole turns at
-   ``damping_gain`` x (measured - target) ankle torque; out of contact it returns to the
-   reference.
+   the damping gain x (measured - target) ankle torque (scaled for the servo latency near
+   the plan, whole during a push: BalancerGains.damping_gain_at); out of contact it returns
+   to the reference.
 5. **Foot force difference control** (Kajita 2010 III-D): in double support the legs'
    length difference tracks the force shares (uneven floors, landing early or late). A foot
    the reference has just put on the ground and the commanded ZMP loads, but that carries
@@ -236,7 +237,7 @@ class OnlineBalancer:
             err = _dead((tq[:, :2] - tau_target) / np.maximum(fz, 1.0)[:, None],
                         g.cop_deadband) * fz[:, None]
             leak = np.where(loaded, g.damping_leak_time, g.swing_leak_time)[:, None]
-            rate = np.where(loaded[:, None], g.damping_gain_applied * err, 0.0) \
+            rate = np.where(loaded[:, None], g.damping_gain_at(dcm_error) * err, 0.0) \
                 - self.damping / leak
             self.damping = np.clip(self.damping + dt * rate, -g.damping_limit, g.damping_limit)
             # 5. Force difference (measured double support), and landing control.

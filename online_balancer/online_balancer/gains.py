@@ -8,6 +8,8 @@ its parameters. ``enabled = False`` is pure playback: the references pass unchan
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from .errors import InvalidGains
 
 
@@ -36,6 +38,10 @@ class BalancerGains:
     driver; 0 for the simulated servo), and the gain applied is ``damping_gain`` / (1 +
     ``servo_latency`` / ``damping_latency``), which keeps gain x latency, so the phase margin,
     of the loop tuned at ``damping_latency`` [s] (the simulated position servo's own lag).
+    During a push the scaling is lifted (``damping_gain_at``): from a DCM error of
+    ``push_dcm_error`` [m] on either axis it goes linearly to none over ``push_ramp`` [m] more,
+    so the ankles answer a push with the whole gain while a robot near its plan keeps the
+    scaled one (its ankles would ring at the whole gain: about 20 Hz with a 10 ms delay).
 
     Foot force difference control (Kajita 2010 III-D): the legs' length difference changes at
     ``force_gain`` [m/(N s)] per N of (left - right) force error, leaks with
@@ -68,6 +74,8 @@ class BalancerGains:
     damping_limit: float = 0.2
     servo_latency: float = 0.0
     damping_latency: float = 0.0025
+    push_dcm_error: float = 0.02
+    push_ramp: float = 0.01
     swing_leak_time: float = 0.1
     force_gain: float = 2.0e-5
     force_leak_time: float = 1.0
@@ -88,6 +96,15 @@ class BalancerGains:
         """The foot damping gain [rad/(N m s)] after the latency scaling (see the class)."""
         return self.damping_gain / (1.0 + self.servo_latency / self.damping_latency)
 
+    def damping_gain_at(self, dcm_error):
+        """The foot damping gain [rad/(N m s)] at a DCM error (2,) [m]: damping_gain_applied
+        up to push_dcm_error on both axes, rising linearly to damping_gain over push_ramp more
+        (a push; see the class)."""
+        excess = float(np.max(np.abs(np.asarray(dcm_error, float)))) - self.push_dcm_error
+        lifted = min(max(excess / self.push_ramp, 0.0), 1.0)
+        return self.damping_gain / (1.0 + (1.0 - lifted) * self.servo_latency
+                                    / self.damping_latency)
+
     def __post_init__(self):
         for f in fields(self):
             v = getattr(self, f.name)
@@ -99,7 +116,7 @@ class BalancerGains:
                     or v < 0.0:
                 raise InvalidGains(f"balancer {f.name} must be a finite number >= 0, got {v!r}")
         for n in ("dcm_filter_hz", "com_height", "damping_leak_time", "damping_latency",
-                  "swing_leak_time",
+                  "push_ramp", "swing_leak_time",
                   "force_leak_time", "posture_leak_time"):
             if getattr(self, n) <= 0.0:
                 raise InvalidGains(f"balancer {n} must be > 0, got {getattr(self, n)!r}")
