@@ -10,17 +10,18 @@ from h7_sim_bridge.pybullet_backend import PyBulletBackend
 from online_balancer import BalancerGains
 
 
+def _tick(sim, q):
+    """One held-pose tick; what the robot measured and the balancer commanded."""
+    sim.set_joint_references(q, np.zeros(q.size))
+    sim.set_zmp_reference(None)
+    sim.step()
+    ob = sim.observe()
+    return np.concatenate([ob.joint_positions, ob.sole_forces.ravel(), sim.balancer_output.q])
+
+
 def _run(sim, ticks):
     q = hd.reset_pose_array()
-    out = []
-    for _ in range(ticks):
-        sim.set_joint_references(q, np.zeros(q.size))
-        sim.set_zmp_reference(None)
-        sim.step()
-        ob = sim.observe()
-        out.append(np.concatenate([ob.joint_positions, ob.sole_forces.ravel(),
-                                   sim.balancer_output.q]))
-    return np.array(out)
+    return np.array([_tick(sim, q) for _ in range(ticks)])
 
 
 def test_a_restored_noisy_robot_replays_exactly():
