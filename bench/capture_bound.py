@@ -43,20 +43,20 @@ import sys
 import numpy as np
 
 from footprint_planner.footprint import side_sign
-from footprint_planner.geometry import FootGeometry, relative
+from footprint_planner.geometry import FootGeometry, relative, rotate
 from footprint_planner.limits import StepLimits, clamp_landing
+from online_balancer import BalancerGains
 
 import h7_description as hd
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from push import DIRECTIONS as PUSH_DIRECTIONS, PUSH_DURATION, STEP_INDEX  # noqa: E402
 from walk_reference import walk_reference  # noqa: E402
 
 GRAVITY = 9.81
-COM_HEIGHT = 0.75            # [m] the LIPM height the Online Balancer and step adjustment use
-PUSH_DURATION = 0.1          # [s] bench/push.py's
-STEP_INDEX = 4               # bench/push.py's pushed step
-DIRECTIONS = {"forward": (1.0, 0.0), "backward": (-1.0, 0.0), "left": (0.0, 1.0),
-              "right": (0.0, -1.0)}
+COM_HEIGHT = BalancerGains().com_height   # [m] the LIPM height the Online Balancer uses
+#: bench/push.py's directions, horizontal.
+DIRECTIONS = {d: tuple(v[:2]) for d, v in PUSH_DIRECTIONS.items()}
 MIN_TIME_TO_LANDING = 0.08   # [s] a swing this close to its landing cannot be redirected
 EARLIEST_LANDING = 0.25      # [s] after the push, the soonest a swing under way can land
 MEANS = ("ankle", "stepping", "stepping_timing")
@@ -118,13 +118,12 @@ def _farthest(stance, landing, side, u, limits, geometry):
     """The move (2,) [m, odom] of ``landing`` (3,) that goes farthest along ``u`` among the
     ones Figure 3's limits allow from ``stance`` (3,)."""
     rel = relative(np.asarray(stance, float), np.asarray(landing, float))
-    c, s = math.cos(stance[2]), math.sin(stance[2])
-    u_local = np.array([c * u[0] + s * u[1], -s * u[0] + c * u[1]])
+    u_local = np.array(rotate(u[0], u[1], -stance[2]))
     tries = np.tile(rel, (SEARCH.size, 1))
     tries[:, :2] += SEARCH[:, None] * u_local
     moved = clamp_landing(tries, side_sign(side), limits, geometry)[:, :2] - rel[:2]
     best = moved[int(np.argmax(moved @ u_local))]
-    return np.array([c * best[0] - s * best[1], s * best[0] + c * best[1]])
+    return np.array(rotate(best[0], best[1], stance[2]))
 
 
 def _reach(soles, loaded, u, geometry, edge_margin):
@@ -143,10 +142,8 @@ def _reach(soles, loaded, u, geometry, edge_margin):
 
 def bound(plan, k0, u, means, mass, omega, limits, geometry, edge_margin=0.0):
     """Largest impulse [N s] along ``u`` (2,) of a push starting at sample ``k0`` with
-    ``means`` one of MEANS (module docstring; "early" is the earlier landing alone)."""
-    if means == "stepping_timing":
-        return max(bound(plan, k0, u, "stepping", mass, omega, limits, geometry, edge_margin),
-                   bound(plan, k0, u, "early", mass, omega, limits, geometry, edge_margin))
+    ``means`` "ankle", "stepping" or "early" (stepping with the earlier landing;
+    ``stepping_timing`` is the better of the last two, module docstring)."""
     u = np.asarray(u, float)
     t0 = plan.t[k0]
     rows = np.arange(k0, plan.t.size)
@@ -170,10 +167,11 @@ def bound(plan, k0, u, means, mass, omega, limits, geometry, edge_margin=0.0):
             other = "r" if side == "l" else "l"
             stance = plan.soles[other][k] + np.r_[offset[other], 0.0]
             landing = plan.soles[side][k] + np.r_[offset[other], 0.0]
-            late = plan.t[rows[i]] - t0 >= MIN_TIME_TO_LANDING
-            move = _farthest(stance, landing, side, u, limits, geometry) if late \
-                else np.zeros(2)
-            offset[side] = (offset[other] + move) if late else np.zeros(2)
+            if plan.t[rows[i]] - t0 >= MIN_TIME_TO_LANDING:
+                offset[side] = offset[other] + _farthest(stance, landing, side, u, limits,
+                                                         geometry)
+            else:
+                offset[side] = np.zeros(2)       # too late to redirect: the planned landing
             lifts = np.flatnonzero(~loaded[side][i:])
             end = i + (int(lifts[0]) if lifts.size else src.size - i)
             soles[side][i:end, :2] += offset[side]
@@ -189,16 +187,19 @@ def run(phases, edge_margin=0.0, means=MEANS):
     t_push0 = ref.single_support_starts()[STEP_INDEX] * ref.dt
     omega = math.sqrt(GRAVITY / COM_HEIGHT)
     mass, limits, geometry = robot_mass(), StepLimits(), FootGeometry.from_h7()
+    # Each cell's bound per set of means, each computed once ("early" only for the timing).
+    cells = {}
+    for ph in phases:
+        k0 = int(np.searchsorted(plan.t, t_push0 + ph * 1.0 - 1e-9))
+        for d, u in DIRECTIONS.items():
+            j = {b: bound(plan, k0, u, b, mass, omega, limits, geometry, edge_margin)
+                 for b in ("ankle", "stepping", "early")}
+            j["stepping_timing"] = max(j["stepping"], j["early"])
+            cells[ph, d] = j
     out = {}
     for m in means:
-        by_phase = []
-        for ph in phases:
-            k0 = int(np.searchsorted(plan.t, t_push0 + ph * 1.0 - 1e-9))
-            row = {"phase": ph}
-            for d, u in DIRECTIONS.items():
-                row[d] = round(bound(plan, k0, u, m, mass, omega, limits, geometry,
-                                     edge_margin), 1)
-            by_phase.append(row)
+        by_phase = [{"phase": ph, **{d: round(cells[ph, d][m], 1) for d in DIRECTIONS}}
+                    for ph in phases]
         by_dir = {d: min(r[d] for r in by_phase) for d in DIRECTIONS}
         out[m] = {"min_Ns": min(by_dir.values()), "by_direction": by_dir,
                   "by_phase": by_phase}
