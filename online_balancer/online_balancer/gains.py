@@ -93,8 +93,9 @@ class BalancerGains:
 
     @property
     def damping_gain_applied(self):
-        """The foot damping gain [rad/(N m s)] after the latency scaling (see the class)."""
-        return self.damping_gain / (1.0 + self.servo_latency / self.damping_latency)
+        """The foot damping gain [rad/(N m s)] after the latency scaling, no push (see the
+        class)."""
+        return self.damping_gain_at((0.0, 0.0))
 
     def damping_gain_at(self, dcm_error):
         """The foot damping gain [rad/(N m s)] at a DCM error (2,) [m]: damping_gain_applied
