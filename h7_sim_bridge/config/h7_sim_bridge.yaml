@@ -66,11 +66,15 @@ h7_sim_bridge:
     # [s] without a /balancer/reference sample this close, the balancer regulates about the
     # referenced CoM's ground projection (standing) instead of the plan's desired ZMP.
     balancer_reference_max_gap: 0.05
-    # The Online Balancer, run by the simulated robot in its 1 kHz servo loop (fixed at start;
-    # online_balancer/config/online_balancer.yaml documents every gain). enabled: false =
-    # pure playback of the references (the sole_feedback above then runs if its gain > 0).
+    # The Online Balancer, run by the simulated robot in its 1 kHz servo loop (fixed at start
+    # but enabled; online_balancer/config/online_balancer.yaml documents every gain).
+    # enabled: false = pure playback of the references (the sole_feedback above then runs if
+    # its gain > 0). enabled can be set at run time (ros2 param set /h7_sim_bridge
+    # balancer.enabled true): the corrections' weight ramps over switch_time, and the sole
+    # feedback stands aside while the balancer's weight is above 0.
     balancer:
       enabled: false           # not yet the default: see README "Balance and disturbances"
+      switch_time: 0.5         # [s] a run-time on/off ramps the corrections over this
       dcm_gain: 2.0            # commanded ZMP = reference + dcm_gain x DCM error
       dcm_filter_hz: 20.0      # [Hz] low-pass of the CoM velocity error
       dcm_deadband: 0.005       # [m] DCM error ignored per axis (noise; near plan, play it)

@@ -213,9 +213,14 @@ START_ONLY = ("mode", "gui", "timestep", "solver_iterations", "max_reference_lea
               "command_topic", "start_paused")
 
 
+#: Parameters of the START_ONLY_GROUPS that change at run time: the balancer's on/off.
+RUN_TIME = ("balancer.enabled",)
+
+
 def start_only_parameters(groups):
     """Names of the parameters of ``groups`` (parameter_groups()) fixed at start."""
-    return set(START_ONLY) | set(declarations({k: groups[k] for k in START_ONLY_GROUPS}))
+    return (set(START_ONLY) | set(declarations({k: groups[k] for k in START_ONLY_GROUPS}))) \
+        - set(RUN_TIME)
 
 
 def model_error_of(groups):

@@ -80,11 +80,13 @@ class SimBridgeNode(Node):
     stats = property(lambda self: self.loop.stats)
 
     def _apply_parameters(self, groups):
-        """A validated change of the run-time parameters (servo gains, fall thresholds, rates);
-        the others are refused before (fixed at start)."""
+        """A validated change of the run-time parameters (servo gains, fall thresholds, rates,
+        balancer.enabled); the others are refused before (fixed at start)."""
         self.loop.apply_settings(groups, time.perf_counter())
         self.get_logger().info(f"parameters changed: servo {groups['servo']}, "
-                               f"fall {groups['fall']}, rates {groups['']}")
+                               f"fall {groups['fall']}, rates {groups['']}, balancer "
+                               f"{'on' if groups['balancer'].enabled else 'off'} (over "
+                               f"{groups['balancer'].switch_time} s)")
 
     # ------------------------------------------------------------------ inputs
     def _on_commands(self, msg):

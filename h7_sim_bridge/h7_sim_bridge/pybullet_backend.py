@@ -318,6 +318,25 @@ class PyBulletBackend(SimBackend):
         self._effort = effort * gains.effort_scale
         self._apply_references()
 
+    def set_balancer_enabled(self, on):
+        """Switch the Online Balancer on or off while running: its corrections ramp in or out
+        over the gains' ``switch_time`` (OnlineBalancer.switch), and the sole feedback, when
+        its gain is set, takes the ankles back as the balancer's weight falls. A backend
+        started without the balancer builds it, off, on the first switch on."""
+        self._check_open()
+        if self.balancer is None:
+            if not on:
+                return
+            self.balancer = OnlineBalancer(dataclasses.replace(self.config.balancer,
+                                                               enabled=False),
+                                           kinematics=self._ref_kin)
+        if bool(on) != self.balancer.on:
+            _log.info("balancer switched %s at %.3f s (over %.3f s)", "on" if on else "off",
+                      self.time, self.balancer.gains.switch_time)
+        self.balancer.switch(on)
+        self.config = dataclasses.replace(
+            self.config, balancer=dataclasses.replace(self.config.balancer, enabled=bool(on)))
+
     def set_fall_thresholds(self, thresholds):
         """Replace the FallThresholds used by observe()."""
         self.config = dataclasses.replace(self.config, fall=thresholds)
@@ -413,16 +432,23 @@ class PyBulletBackend(SimBackend):
         feedback when it is off), the servo delay line, then the motor targets; and the pushes
         acting now."""
         q, dq = self._q_ref, self._dq_ref
-        if self.balancer is not None:
+        weight = 0.0
+        if self.balancer is not None and self.balancer.engaged:
             out = self.balancer.step(Reference(q, dq, self._zmp_in_base), self.measure(),
                                      self.timestep)
             self.balancer_output = out
             q = np.clip(out.q, self._lower, self._upper)
             dq = out.dq
-        elif self._sole_feedback.gains.enabled:
-            # The sole feedback is a servo-side loop too: its offsets go through the delay.
-            q = q.copy()
-            q[self._ankle_cols] = self._sole_feedback_targets(q)
+            weight = out.weight
+        if self._sole_feedback.gains.enabled:
+            if weight >= 1.0:
+                # The balancer has the ankles; the sole feedback starts afresh after it.
+                self._sole_feedback.reset()
+            else:
+                # A servo-side loop too (its offsets go through the delay), handing over to
+                # or taking back from a balancer being switched by the balancer's weight.
+                q = q.copy()
+                q[self._ankle_cols] = self._sole_feedback_targets(q, 1.0 - weight)
         if self._delay_ticks > 0:
             self._delay.append((q, dq))
             q, dq = self._delay[0]
@@ -515,15 +541,15 @@ class PyBulletBackend(SimBackend):
         return float(p.getDynamicsInfo(self._robot, self._link_index[link],
                                        physicsClientId=self._client)[0])
 
-    def _sole_feedback_targets(self, q):
-        """One tick of SoleFeedback: the ankle references (planned + offsets from the soles'
-        tilt) of the joint references ``q`` (36,) [rad], clamped."""
+    def _sole_feedback_targets(self, q, weight=1.0):
+        """One tick of SoleFeedback: the ankle references (planned + ``weight`` x the offsets
+        from the soles' tilt) of the joint references ``q`` (36,) [rad], clamped."""
         links = p.getLinkStates(self._robot, self._sole_ids, physicsClientId=self._client)
         rot = np.array([np.reshape(p.getMatrixFromQuaternion(l[5]), (3, 3)) for l in links])
         offset = self._sole_feedback.update(rot, self.timestep)
         cols = self._ankle_cols
-        return np.clip(q[cols] + self._ankle_signs * offset.ravel(), self._lower[cols],
-                       self._upper[cols])
+        return np.clip(q[cols] + weight * self._ankle_signs * offset.ravel(),
+                       self._lower[cols], self._upper[cols])
 
     def _apply_sole_feedback(self):
         """One tick of SoleFeedback on the ankle servos alone (no servo-side loop running)."""

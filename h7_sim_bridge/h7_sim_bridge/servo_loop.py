@@ -151,10 +151,11 @@ class ServoLoop:
 
     def apply_settings(self, groups, now):
         """A validated change of the run-time parameter groups (rates, servo gains, fall
-        thresholds) at ``now`` [s, wall]; pacing restarts from there."""
+        thresholds, the balancer's on/off) at ``now`` [s, wall]; pacing restarts from there."""
         self.rates = Rates.of(groups[""], self.dt)
         self.backend.set_servo_gains(groups["servo"])
         self.backend.set_fall_thresholds(groups["fall"])
+        self.backend.set_balancer_enabled(groups["balancer"].enabled)
         self._pace_origin = (now, self.backend.ticks)
 
     # ------------------------------------------------------------------ inputs

@@ -224,3 +224,43 @@ def test_a_paused_bridge_holds_tick_0_until_unpaused(bridge):
     spin_for(10.0, until=again.done)
     assert again.result().message == "already running"
     assert "paused until /sim/unpause" in log_path.read_text()
+
+
+def test_the_balancer_is_switched_on_and_off_through_the_parameter_service(bridge):
+    """As `ros2 param set /h7_sim_bridge balancer.enabled true` does it: over the node's
+    set_parameters service. Off (the default) nothing is corrected or published; on, the
+    corrections are published at balancer_rate; back off, they ramp out to exact zeros."""
+    from rclpy.parameter import Parameter
+    from rclpy.parameter_client import AsyncParameterClient
+
+    proc, node, ctx, log_path = bridge
+    clock, states, spin_for = _watch(bridge)
+    corrections = []
+    node.create_subscription(JointState, "/balancer/correction",
+                             lambda m: corrections.append(np.array(m.position)), 100)
+    spin_for(30.0, until=lambda: len(clock) > 50)
+    assert clock, "no /clock from the bridge: " + log_path.read_text()
+    assert corrections == []
+    client = AsyncParameterClient(node, "h7_sim_bridge")
+    assert client.wait_for_services(timeout_sec=20.0)
+
+    def set_enabled(value):
+        future = client.set_parameters([Parameter("balancer.enabled", value=value)])
+        spin_for(20.0, until=future.done)
+        assert future.done() and future.result().results[0].successful
+
+    set_enabled(True)
+    spin_for(30.0, until=lambda: len(corrections) > 30)
+    assert len(corrections) > 30
+    refused = client.set_parameters([Parameter("balancer.dcm_gain", value=3.0)])
+    spin_for(20.0, until=refused.done)
+    assert not refused.result().results[0].successful
+    set_enabled(False)
+    t_off = clock[-1]
+    n = len(corrections)
+    # After switch_time (0.5 s) of sim time, the balancer adds nothing.
+    spin_for(60.0, until=lambda: clock[-1] > t_off + 1.0 and len(corrections) > n + 60)
+    np.testing.assert_array_equal(corrections[-1], 0.0)
+    text = log_path.read_text()
+    assert "balancer on (over 0.5 s)" in text and "balancer off (over 0.5 s)" in text
+    assert proc.poll() is None

@@ -83,3 +83,17 @@ def test_lockstep_gating_by_references(node):
     n._on_commands(JointTrajectory(joint_names=["l_elbow_pitch"]))
     assert n.stats["chunks_rejected"] == 1
     assert np.isfinite(n.real_time_factor())
+
+
+def test_the_balancer_is_switched_at_run_time_and_its_gains_stay_fixed(node):
+    n, _ = node
+    assert n._backend.balancer is None                      # started off (the default)
+    res = n.set_parameters([Parameter("balancer.enabled", value=True)])
+    assert res[0].successful
+    assert n._backend.balancer.on and n._backend.config.balancer.enabled
+    res = n.set_parameters([Parameter("balancer.dcm_gain", value=3.0)])
+    assert not res[0].successful and "fixed at start" in res[0].reason
+    res = n.set_parameters([Parameter("balancer.enabled", value="yes")])
+    assert not res[0].successful and n._backend.balancer.on
+    res = n.set_parameters([Parameter("balancer.enabled", value=False)])
+    assert res[0].successful and not n._backend.balancer.on

@@ -107,7 +107,8 @@ def test_real_time_pacing_waits_until_the_next_tick_is_due(make_loop):
     assert loop.next_wait(now=1.0).timeout == pytest.approx(2 * period)
     # A parameter change restarts pacing too.
     s = BridgeSettings(mode="realtime", real_time_factor=0.25, wait_timeout=0.01)
-    loop.apply_settings({"": s, "servo": ServoGains(), "fall": FallThresholds()}, now=5.0)
+    loop.apply_settings({"": s, "servo": ServoGains(), "fall": FallThresholds(),
+                         "balancer": BalancerGains(enabled=False)}, now=5.0)
     assert loop.next_wait(now=5.0).timeout == pytest.approx(DT / 0.25)
     assert loop.rates.real_time_factor == 0.25
 

@@ -3,7 +3,9 @@
 # robot's are `balancer.*` of h7_sim_bridge/config/h7_sim_bridge.yaml, checked against this
 # file too; a robot's RT controller would load them from here). SI units.
 gains:
-  enabled: true            # false: the references pass unchanged (pure playback)
+  enabled: true            # false: the references pass unchanged (pure playback); the
+                           # state at start, switched at run time by the host
+  switch_time: 0.5         # [s] an on/off ramps the corrections' weight over this (0: at once)
   # DCM feedback (Englsberger 2015, Caron et al. ICRA 2019)
   dcm_gain: 2.0            # commanded ZMP = reference ZMP + dcm_gain x DCM error [m/m]
   dcm_filter_hz: 20.0      # [Hz] first-order low-pass of the CoM velocity error

@@ -30,8 +30,13 @@ Methods (named after their papers, SI units throughout):
 
 Corrections 4-6 are sole twists relative to base_link, mapped onto each leg's six joints by
 its damped Jacobian inverse, added to the reference and bounded (gains.py). With
-``enabled = False`` the reference passes through unchanged. ``step`` is pure: no I/O, no
-clock; the host calls it once per tick (the simulated robot's servo loop here).
+``enabled = False`` the reference passes through unchanged. ``switch(on)`` turns it on or off
+at run time: the corrections are weighted by a ramp of ``switch_time`` between 0 and 1 (the
+loops keep running while it falls, so switching off hands the robot back to its references
+without a jump), and once the weight is 0 the reference passes unchanged and every
+integrator and filter is reset, so a later ``switch(True)`` starts from nothing. ``step`` is
+pure: no I/O, no clock; the host calls it once per tick (the simulated robot's servo loop
+here).
 """
 
 import logging
@@ -90,12 +95,14 @@ class Measurement:
 class BalancerOutput:
     """What one tick commanded and why.
 
-    q, dq: (36,) the servo references [rad], [rad/s]; correction: (36,) q - q_ref [rad].
+    q, dq: (36,) the servo references [rad], [rad/s]; correction: (36,) q - q_ref [rad]
+    (the loops' correction times ``weight``).
     dcm_error: (2,) [m] horizontal, base-yaw frame; zmp_command_offset: (2,) [m] commanded
     minus reference ZMP; cop_target: (2, 2) [m] per sole frame; foot_damping: (2, 2) [rad]
     sole rotation about its (x, y); force_difference: [m] left minus right leg shortening;
     posture: (2,) [rad] base roll/pitch turned against the legs; healthy: False when the
-    measurement was unusable and the corrections were held.
+    measurement was unusable and the corrections were held; weight: the on/off ramp in
+    [0, 1] the correction was scaled by (0: off, the reference passed unchanged).
     """
 
     q: np.ndarray
@@ -108,11 +115,22 @@ class BalancerOutput:
     force_difference: float
     posture: np.ndarray
     healthy: bool
+    weight: float = 1.0
 
 
 def _dead(x, band):
     """x with ``band`` removed towards zero, element-wise."""
     return np.sign(x) * np.maximum(np.abs(x) - band, 0.0)
+
+
+def _ramp(weight, on, dt, switch_time):
+    """The on/off weight after ``dt`` [s]: towards 1 (``on``) or 0 at 1 / ``switch_time`` per
+    second, at once when ``switch_time`` is 0."""
+    target = 1.0 if on else 0.0
+    if switch_time <= 0.0:
+        return target
+    step = dt / switch_time
+    return min(weight + step, 1.0) if on else max(weight - step, 0.0)
 
 
 def roll_pitch(rotation):
@@ -135,7 +153,24 @@ class OnlineBalancer:
         self.omega = math.sqrt(GRAVITY / self.gains.com_height)
         self._attitude = AttitudeFilter(self.gains.attitude_filter_time) \
             if self.gains.attitude_filter_time > 0.0 else None
+        self._on = self.gains.enabled
+        self.weight = 1.0 if self._on else 0.0
         self.reset()
+
+    @property
+    def on(self):
+        """True when switched on (the weight then rises to 1, or is there)."""
+        return self._on
+
+    @property
+    def engaged(self):
+        """True while it modifies the references: switched on, or still ramping off."""
+        return self._on or self.weight > 0.0
+
+    def switch(self, on):
+        """Switch on (True) or off (False) from the next ``step``; the weight ramps over
+        ``switch_time`` [s] (module docstring)."""
+        self._on = bool(on)
 
     def reset(self):
         """Forget every correction and filter state (start, or after a fall)."""
@@ -148,6 +183,7 @@ class OnlineBalancer:
         self._down = np.zeros(2)
         if self._attitude is not None:
             self._attitude.reset()
+        self._fresh = True
 
     def state(self):
         """The integrators and filters, a tuple ``restore`` takes back."""
@@ -155,10 +191,10 @@ class OnlineBalancer:
             else self._attitude.rotation.copy()
         return (self.damping.copy(), self.force_difference, self.posture.copy(),
                 None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy(),
-                att, self._late.copy(), self._down.copy())
+                att, self._late.copy(), self._down.copy(), self._on, self.weight, self._fresh)
 
     def restore(self, state):
-        d, f, p, dp, de, att, late, down = state
+        d, f, p, dp, de, att, late, down, self._on, self.weight, self._fresh = state
         self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
         self._delta_prev = None if dp is None else dp.copy()
         self._de = de.copy()
@@ -180,9 +216,13 @@ class OnlineBalancer:
         dq_ref = self._check("reference dq", reference.dq, (N_JOINTS,))
         g = self.gains
         zero2 = np.zeros(2)
-        if not g.enabled:
+        self.weight = _ramp(self.weight, self._on, dt, g.switch_time)
+        if self.weight == 0.0:
+            if not self._fresh:
+                self.reset()          # off: the next switch on starts from nothing
             return BalancerOutput(q_ref, dq_ref, np.zeros(N_JOINTS), zero2, zero2,
-                                  np.zeros((2, 2)), np.zeros((2, 2)), 0.0, zero2, True)
+                                  np.zeros((2, 2)), np.zeros((2, 2)), 0.0, zero2, True, 0.0)
+        self._fresh = False
         q_m = self._check("measured q", measurement.q, (N_JOINTS,))
         quat = self._check("imu orientation", measurement.imu_orientation, (4,))
         f = self._check("sole forces", measurement.sole_forces, (2, 3))
@@ -273,11 +313,11 @@ class OnlineBalancer:
         else:
             offset, cop = zero2, np.zeros((2, 2))
             dcm_error = zero2
-        correction = self._joint_correction(ref)
+        correction = self.weight * self._joint_correction(ref)
         q = q_ref + correction
         return BalancerOutput(q, dq_ref, correction, dcm_error, offset, cop,
                               self.damping.copy(), self.force_difference, self.posture.copy(),
-                              healthy)
+                              healthy, self.weight)
 
     def _planned_contact(self, ref, r_ref):
         """(2,) bool: the referenced soles within landing_clearance [m] of the lower one,

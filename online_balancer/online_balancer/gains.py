@@ -57,6 +57,11 @@ class BalancerGains:
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
     with ``posture_leak_time`` [s], at most ``posture_limit`` [rad].
 
+    On/off at run time (``OnlineBalancer.switch``): the corrections' weight ramps linearly
+    between 0 and 1 over ``switch_time`` [s] (0: at once), so switching a walking robot's
+    balancer neither jumps its joints nor drops what the integrators hold; ``enabled`` is the
+    state at start.
+
     ``contact_force`` [N]: a sole carrying less is out of contact.
     ``ik_damping`` [m]: damping of the leg Jacobian inverse (keeps a stretched knee bounded).
     """
@@ -88,6 +93,7 @@ class BalancerGains:
     posture_deadband: float = 0.002
     posture_leak_time: float = 1.0
     posture_limit: float = 0.15
+    switch_time: float = 0.5
     contact_force: float = 25.0
     ik_damping: float = 1.0e-3
 
