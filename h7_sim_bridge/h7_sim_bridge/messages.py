@@ -163,10 +163,14 @@ def change_statuses(node_name, fall, contacts, time_s):
 
 
 def balancer_values(out, model_error, pushes):
-    """The balancer's entries of the status (online_balancer output, or None when off)."""
-    if out is None:
+    """The balancer's entries of the status (online_balancer output, or None when off); while
+    it is switched on or off the state says the ramp's weight."""
+    if out is None or out.weight == 0.0:
         return [kv("balancer", "off")]
-    return [kv("balancer", "on" if out.healthy else "holding (bad measurement)"),
+    state = "on" if out.healthy else "holding (bad measurement)"
+    if out.weight < 1.0:
+        state += f" (switching, weight {out.weight:.2f})"
+    return [kv("balancer", state),
             kv("dcm_error_mm", np.round(1e3 * out.dcm_error, 1).tolist()),
             kv("zmp_command_offset_mm", np.round(1e3 * out.zmp_command_offset, 1).tolist()),
             kv("foot_damping_deg", np.round(np.degrees(out.foot_damping), 2).tolist()),

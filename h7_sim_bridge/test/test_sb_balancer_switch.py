@@ -90,3 +90,20 @@ def test_the_sole_feedback_hands_over_by_the_balancers_weight():
         assert np.abs(sim.sole_feedback_offsets).max() > 0.0
     finally:
         sim.close()
+
+
+def test_the_status_says_off_switching_or_on():
+    from h7_sim_bridge.messages import balancer_values
+    from online_balancer.balancer import BalancerOutput
+
+    z2 = np.zeros(2)
+
+    def state(weight):
+        out = BalancerOutput(Q, np.zeros(36), np.zeros(36), z2, z2, np.zeros((2, 2)),
+                             np.zeros((2, 2)), 0.0, z2, True, weight)
+        return {v.key: v.value for v in balancer_values(out, "none", 0)}["balancer"]
+
+    assert state(0.0) == "off"
+    assert state(0.25) == "on (switching, weight 0.25)"
+    assert state(1.0) == "on"
+    assert {v.key: v.value for v in balancer_values(None, "none", 0)}["balancer"] == "off"
