@@ -71,7 +71,7 @@ h7_sim_bridge:
     # enabled: false = pure playback of the references (the sole_feedback above then runs if
     # its gain > 0). enabled can be set at run time (ros2 param set /h7_sim_bridge
     # balancer.enabled true): the corrections' weight ramps over switch_time, and the sole
-    # feedback stands aside while the balancer's weight is above 0.
+    # feedback (gain > 0) runs scaled by 1 - that weight, so it hands the ankles over.
     balancer:
       enabled: false           # not yet the default: see README "Balance and disturbances"
       switch_time: 0.5         # [s] a run-time on/off ramps the corrections over this

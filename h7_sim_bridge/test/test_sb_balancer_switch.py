@@ -6,10 +6,11 @@ import numpy as np
 
 import h7_description as hd
 from h7_sim_bridge.config import SimConfig
+from h7_sim_bridge.messages import balancer_values
 from h7_sim_bridge.model_error import preset
 from h7_sim_bridge.pybullet_backend import PyBulletBackend
 from h7_sim_bridge.sole_feedback import SoleFeedbackGains
-from online_balancer import BalancerGains
+from online_balancer import BalancerGains, BalancerOutput
 
 SWITCH = 0.2        # [s]
 Q = hd.reset_pose_array()
@@ -93,9 +94,6 @@ def test_the_sole_feedback_hands_over_by_the_balancers_weight():
 
 
 def test_the_status_says_off_switching_or_on():
-    from h7_sim_bridge.messages import balancer_values
-    from online_balancer.balancer import BalancerOutput
-
     z2 = np.zeros(2)
 
     def state(weight):
