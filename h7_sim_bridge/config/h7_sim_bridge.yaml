@@ -98,7 +98,7 @@ h7_sim_bridge:
       # Landing control: a foot the reference has down but that carries < contact_force
       landing_clearance: 2.0e-4 # [m] referenced sole this close to the other's height: down
       landing_wait: 0.02       # [s] down this long and still unloaded: late
-      landing_speed: 0.1       # [m/s] a late foot's leg lengthens at this rate
+      landing_speed: 0.3       # [m/s] a late foot's leg lengthens at this rate
       landing_window: 0.5      # [s] only a foot the reference put down this recently is late
       posture_gain: 4.0        # [1/s] torso attitude error to base rotation rate
       posture_deadband: 0.002   # [rad] attitude error ignored

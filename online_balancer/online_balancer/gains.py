@@ -87,7 +87,7 @@ class BalancerGains:
     force_limit: float = 0.03
     landing_clearance: float = 2.0e-4
     landing_wait: float = 0.02
-    landing_speed: float = 0.1
+    landing_speed: float = 0.3
     landing_window: float = 0.5
     posture_gain: float = 4.0
     posture_deadband: float = 0.002
