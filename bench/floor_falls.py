@@ -32,18 +32,17 @@ from dataclasses import replace
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from tracking import sim_config  # noqa: E402
 from walk_reference import walk_reference  # noqa: E402
 
 from h7_bringup.walking_demo import Segment  # noqa: E402
-from h7_sim_bridge.config import SimConfig  # noqa: E402
-from h7_sim_bridge.model_error import PRESETS, ModelError, servo_latency  # noqa: E402
+from h7_sim_bridge.model_error import PRESETS, ModelError  # noqa: E402
 from h7_sim_bridge.pybullet_backend import PyBulletBackend  # noqa: E402
-from online_balancer import BalancerGains  # noqa: E402
 
 SIDE = Segment(12.0, 0.10, -0.10, -0.25, 1.13)
 WALKS = {
     "side": (SIDE,),
-    "mixed": (Segment(5.0, 0.10, -0.10, -0.25, 1.13),
+    "mixed": (replace(SIDE, duration=5.0),
               Segment(5.0, -0.07, -0.05, -0.27, 1.98, arms="arms_forward"),
               Segment(5.0, 0.26, 0.04, 0.25, 0.75)),
     "forward": (Segment(12.0, 0.15, 0.0, 0.0, 1.0),),
@@ -60,10 +59,7 @@ def run_one(job):
         _REF[walk] = walk_reference(segments=WALKS[walk])
     ref = _REF[walk]
     error = ModelError(seed=seed, **{**PRESETS["realistic"], "floor_step": floor_step})
-    # The balancer knows the robot's servo latency, as walking_demo.sim_params sets it.
-    balancer = replace(BalancerGains(enabled=True), servo_latency=servo_latency("realistic"),
-                       **gains)
-    sim = PyBulletBackend(SimConfig(balancer=balancer, model_error=error))
+    sim = PyBulletBackend(sim_config("balancer", error, gains))
     sim.reset()
     try:
         for k in range(ref.n_ticks):
