@@ -34,6 +34,9 @@ gains:
   landing_wait: 0.02       # [s] down this long and still unloaded: late
   landing_speed: 0.3       # [m/s] a late foot's leg lengthens at this rate
   landing_window: 0.5      # [s] only a foot the reference put down this recently is late
+  touchdown_gain: 0.0      # [m/m] a foot still coming down in the reference that
+                           # carries > contact_force is raised by this share of
+                           # the further descent (1: stops where it touched; 0: off)
   # Torso attitude control (Kajita 2010, III-E)
   posture_gain: 4.0        # [1/s] base roll/pitch rate per rad of attitude error
   posture_deadband: 0.002   # [rad] attitude error ignored

@@ -24,7 +24,9 @@ Methods (named after their papers, SI units throughout):
    the reference has just put on the ground and the commanded ZMP loads, but that carries
    nothing (it came down above a lower floor), is lowered at ``landing_speed`` until it
    touches: the same length difference, moved at a fixed rate because nothing stiff closes
-   that loop yet (landing control).
+   that loop yet (landing control). A foot the reference still has coming down but that
+   already carries load met a higher floor: its sole stops there, the rest of the
+   reference's descent cancelled (early touchdown), and the raise leaks back once it is down.
 6. **Torso attitude control** (Kajita 2010 III-E): the base turns against the legs towards the
    referenced roll and pitch.
 
@@ -180,6 +182,8 @@ class OnlineBalancer:
         self._delta_prev = None
         self._de = np.zeros(2)
         self._late = np.zeros(2)
+        self.touchdown = np.zeros(2)
+        self._h_prev = None
         self._down = np.zeros(2)
         if self._attitude is not None:
             self._attitude.reset()
@@ -191,15 +195,20 @@ class OnlineBalancer:
             else self._attitude.rotation.copy()
         return (self.damping.copy(), self.force_difference, self.posture.copy(),
                 None if self._delta_prev is None else self._delta_prev.copy(), self._de.copy(),
-                att, self._late.copy(), self._down.copy(), self._on, self.weight, self._fresh)
+                att, self._late.copy(), self._down.copy(), self.touchdown.copy(),
+                None if self._h_prev is None else self._h_prev.copy(), self._on, self.weight,
+                self._fresh)
 
     def restore(self, state):
-        d, f, p, dp, de, att, late, down, self._on, self.weight, self._fresh = state
+        d, f, p, dp, de, att, late, down, touch, h_prev, self._on, self.weight, \
+            self._fresh = state
         self.damping, self.force_difference, self.posture = d.copy(), f, p.copy()
         self._delta_prev = None if dp is None else dp.copy()
         self._de = de.copy()
         self._late = late.copy()
         self._down = down.copy()
+        self.touchdown = touch.copy()
+        self._h_prev = None if h_prev is None else h_prev.copy()
         if self._attitude is not None:
             self._attitude.rotation = None if att is None else att.copy()
 
@@ -289,7 +298,8 @@ class OnlineBalancer:
             # stance foot or a robot standing: lengthening the one that a lean unloads pushes
             # the robot onto the other, which is then unloaded in turn, a relay that rocks a
             # standing robot from foot to foot.
-            planned = self._planned_contact(ref, r_ref)
+            heights = self._sole_heights(ref, r_ref)
+            planned = heights < g.landing_clearance
             self._down = np.where(planned, self._down + dt, 0.0)
             _, planned_share = distribute(zmp_sole, planned, self.half_length, self.half_width,
                                           g.zmp_margin)
@@ -305,6 +315,24 @@ class OnlineBalancer:
             self.force_difference -= dt * self.force_difference / g.force_leak_time
             self.force_difference = float(np.clip(self.force_difference, -g.force_limit,
                                                   g.force_limit))
+            # Early touchdown: a sole the reference has in the air and coming down that carries
+            # more than contact_force stands on a floor higher than planned; pushing it on down
+            # would throw the robot off its stance. Its raise takes up the reference's descent
+            # (touchdown_gain of it), up to the sole's measured height above the other along
+            # gravity (a robot leaning onto its swing foot touches a floor that is not higher:
+            # that foot must carry it, not give way), and leaks away once the foot is down in
+            # the reference (force_leak_time: the force difference takes over) or in the air.
+            descent = np.zeros(2) if self._h_prev is None else \
+                np.maximum(self._h_prev - heights, 0.0)
+            self._h_prev = heights
+            z_meas = (meas.sole_pos @ r_meas.T)[:, 2]
+            above = np.maximum(z_meas - z_meas[::-1], 0.0)
+            touching = ~planned & loaded & (descent > 0.0)
+            leak = np.where(planned, g.force_leak_time, g.swing_leak_time)
+            self.touchdown = np.where(
+                touching, np.minimum(self.touchdown + g.touchdown_gain * descent, above),
+                self.touchdown - dt * self.touchdown / leak)
+            self.touchdown = np.clip(self.touchdown, 0.0, g.force_limit)
             # 6. Torso attitude towards the referenced roll/pitch.
             rate = g.posture_gain * _dead(roll_pitch(r_ref) - roll_pitch(r_meas),
                                           g.posture_deadband) \
@@ -319,11 +347,12 @@ class OnlineBalancer:
                               self.damping.copy(), self.force_difference, self.posture.copy(),
                               healthy, self.weight)
 
-    def _planned_contact(self, ref, r_ref):
-        """(2,) bool: the referenced soles within landing_clearance [m] of the lower one,
-        heights along gravity in the referenced attitude ``r_ref``."""
+    @staticmethod
+    def _sole_heights(ref, r_ref):
+        """(2,) [m] each referenced sole's height above the lower one, along gravity in the
+        referenced attitude ``r_ref`` (0 for the lower; below landing_clearance: down)."""
         h = (ref.sole_pos @ r_ref.T)[:, 2]
-        return h - h.min() < self.gains.landing_clearance
+        return h - h.min()
 
     def _joint_correction(self, ref):
         """(36,) leg joint changes [rad] that realise the sole twists of loops 4-6."""
@@ -334,7 +363,7 @@ class OnlineBalancer:
         twist[:, 0] = -wy * s[:, 2]
         twist[:, 1] = wx * s[:, 2]
         twist[:, 2] = wy * s[:, 0] - wx * s[:, 1]
-        twist[:, 2] += np.array([-0.5, 0.5]) * self.force_difference
+        twist[:, 2] += np.array([-0.5, 0.5]) * self.force_difference + self.touchdown
         # Foot damping: each sole turned about its own x and y axes, in base axes.
         twist[:, 3:] = np.einsum("kij,kj->ki", ref.sole_rot[:, :, :2], self.damping)
         twist[:, 3] -= wx

@@ -51,7 +51,12 @@ class BalancerGains:
     it down), whose share of the commanded ZMP is more than ``contact_force``, but that
     carries less, is late, and its leg lengthens at ``landing_speed`` [m/s] (within
     ``force_limit``). The window covers the double support after a landing (0.14-0.4 s for
-    0.7-2.0 s steps).
+    0.7-2.0 s steps). Early touchdown: a foot the reference has in the air (above
+    ``landing_clearance``) and coming down, but that carries more than ``contact_force``, is
+    raised by ``touchdown_gain`` [m/m] of the reference's further descent (1: the sole stops
+    where it touched; 0: off), at most to its measured height above the other sole and within
+    ``force_limit``; the raise leaks with
+    ``force_leak_time`` once the foot is down in the reference, ``swing_leak_time`` in the air.
 
     Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks
@@ -88,6 +93,7 @@ class BalancerGains:
     landing_clearance: float = 2.0e-4
     landing_wait: float = 0.02
     landing_speed: float = 0.3
+    touchdown_gain: float = 0.0
     landing_window: float = 0.5
     posture_gain: float = 4.0
     posture_deadband: float = 0.002

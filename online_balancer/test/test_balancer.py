@@ -193,3 +193,71 @@ def test_a_foot_the_reference_has_in_the_air_is_not_lowered():
     for _ in range(300):
         out = bal.step(ref, m, DT)
     assert out.force_difference == 0.0
+
+
+def _right_lifted(fraction):
+    """The reset pose with the right sole lifted, level, by ``fraction`` of 1.8 cm."""
+    q = Q.copy()
+    q[9] -= 0.08 * fraction      # r_hip_pitch, knee and ankle pitch
+    q[10] += 0.16 * fraction
+    q[11] -= 0.08 * fraction
+    return q
+
+
+def _both_carry(q=Q):
+    """Both soles loaded half each, the joints measured at ``q``."""
+    return Measurement(q, FLAT, np.array([[0.0, 0.0, 240.0], [0.0, 0.0, 240.0]]),
+                       np.zeros((2, 3)))
+
+
+def _descend(bal, m, ticks=100, up=False):
+    """Step the reference's right sole from lifted down to the floor (or up) over ``ticks``."""
+    out = None
+    for k in range(ticks + 1):
+        f = k / ticks
+        out = bal.step(Reference(_right_lifted(f if up else 1.0 - f), np.zeros(36)), m, DT)
+    return out
+
+
+def test_a_swing_foot_that_touches_early_stops_where_it_touched():
+    """The reference brings the right sole down from 1.8 cm, but it carries half the robot
+    from the start (a floor that high): the raise takes up the whole descent, so the
+    commanded sole stays where it touched; once down in the reference it leaks away over
+    force_leak_time. (Foot damping off: these synthetic torques are not the CoPs it wants.)"""
+    h0 = _sole_height_difference(_right_lifted(1.0))
+    assert h0 > 0.015
+    bal = _balancer(touchdown_gain=1.0, damping_gain=0.0)
+    g = bal.gains
+    out = _descend(bal, _both_carry(_right_lifted(1.0)))    # measured where it touched
+    # The joints realise the raise to first order (the leg's Jacobian at the reference): 19.5
+    # against 17.8 mm; without the rule the sole would be pushed down to 0.
+    assert _sole_height_difference(out.q) == pytest.approx(h0, rel=0.15)
+    assert bal.touchdown[1] == pytest.approx(min(h0, g.force_limit), rel=0.05)
+    assert bal.touchdown[0] == 0.0
+    held = bal.touchdown[1]
+    for _ in range(int(round(0.5 / DT))):
+        out = bal.step(REF, _both_carry(), DT)
+    assert bal.touchdown[1] == pytest.approx(held * math.exp(-0.5 / g.force_leak_time), rel=0.02)
+
+
+def test_a_swing_foot_the_robot_leans_onto_is_not_raised():
+    """The same descent and load, but the right sole is measured level with the left (the
+    robot leans onto its swing foot over a flat floor): that foot must carry the robot, so
+    it gets no raise."""
+    bal = _balancer(touchdown_gain=1.0, damping_gain=0.0)
+    _descend(bal, _both_carry(Q))
+    assert bal.touchdown.max() < 1e-4
+
+
+@pytest.mark.parametrize("case", ["off", "unloaded", "lifting"])
+def test_no_touchdown_raise_when_off_in_the_air_or_lifting(case):
+    """No raise: the rule off (touchdown_gain 0); the descending foot carries nothing (a
+    normal swing); or the loaded foot is being lifted (the start of a swing)."""
+    bal = _balancer(touchdown_gain=0.0 if case == "off" else 1.0, damping_gain=0.0)
+    lifted = _right_lifted(1.0)
+    m = Measurement(lifted, FLAT, _left_carries_all().sole_forces, np.zeros((2, 3))) \
+        if case == "unloaded" else _both_carry(lifted)
+    out = _descend(bal, m, up=case == "lifting")
+    assert bal.touchdown.max() == 0.0
+    assert abs(_sole_height_difference(out.q)
+               - _sole_height_difference(_right_lifted(1.0 if case == "lifting" else 0.0))) < 2e-3
