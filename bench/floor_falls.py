@@ -32,7 +32,7 @@ from dataclasses import replace
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from tracking import sim_config  # noqa: E402
+from tracking import _gain, sim_config  # noqa: E402
 from walk_reference import walk_reference  # noqa: E402
 
 from h7_bringup.walking_demo import Segment  # noqa: E402
@@ -80,12 +80,12 @@ def main(argv=None):
     ap.add_argument("--seeds", default="1:9", help="A:B, the seeds A..B-1")
     ap.add_argument("--floor-step", type=float, default=PRESETS["realistic"]["floor_step"],
                     help="[m] tile heights within +/- this")
-    ap.add_argument("--gains", nargs="*", default=[], metavar="NAME=VALUE",
+    ap.add_argument("--gains", nargs="*", type=_gain, default=[], metavar="NAME=VALUE",
                     help="BalancerGains overrides")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     a, b = (int(v) for v in args.seeds.split(":"))
-    gains = {k: float(v) for k, v in (g.split("=", 1) for g in args.gains)}
+    gains = dict(args.gains)
     jobs = [(args.walk, s, args.floor_step, gains) for s in range(a, b)]
     with multiprocessing.get_context("spawn").Pool(max(1, args.workers)) as pool:
         runs = pool.map(run_one, jobs)
