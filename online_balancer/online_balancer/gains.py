@@ -55,8 +55,8 @@ class BalancerGains:
     ``landing_clearance``) and coming down, but that carries more than ``contact_force``, is
     raised by ``touchdown_gain`` [m/m] of the reference's further descent (1: the sole stops
     where it touched; 0: off), at most to its measured height above the other sole and within
-    ``force_limit``; the raise leaks with
-    ``force_leak_time`` once the foot is down in the reference, ``swing_leak_time`` in the air.
+    ``force_limit``; the raise leaks with ``force_leak_time`` once the foot is down in the
+    reference, ``swing_leak_time`` in the air.
 
     Torso attitude control (Kajita 2010 III-E): the base turns relative to the legs at
     ``posture_gain`` [1/s] times the roll/pitch error beyond ``posture_deadband`` [rad], leaks

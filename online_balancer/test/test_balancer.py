@@ -133,8 +133,18 @@ def _sole_height_difference(q):
     return s[1, 2] - s[0, 2]
 
 
-def _left_carries_all():
-    return Measurement(Q, FLAT, np.array([[0.0, 0.0, 480.0], [0.0, 0.0, 0.0]]), np.zeros((2, 3)))
+def _right_lifted(fraction):
+    """The reset pose with the right sole lifted, level, by ``fraction`` of 1.8 cm."""
+    q = Q.copy()
+    q[9] -= 0.08 * fraction      # r_hip_pitch, knee and ankle pitch
+    q[10] += 0.16 * fraction
+    q[11] -= 0.08 * fraction
+    return q
+
+
+def _left_carries_all(q=Q):
+    """The left sole carries the robot, the right nothing, the joints measured at ``q``."""
+    return Measurement(q, FLAT, np.array([[0.0, 0.0, 480.0], [0.0, 0.0, 0.0]]), np.zeros((2, 3)))
 
 
 def test_a_late_foot_is_lowered_at_the_landing_speed_within_the_limit():
@@ -182,10 +192,7 @@ def test_a_foot_down_for_longer_than_the_landing_window_is_not_lowered():
 
 def test_a_foot_the_reference_has_in_the_air_is_not_lowered():
     """Same measurement, but the reference lifts the right sole 2 cm (a swing): no landing."""
-    q = Q.copy()
-    q[9] -= 0.08      # r_hip_pitch, knee and ankle pitch: the sole lifts, staying level
-    q[10] += 0.16
-    q[11] -= 0.08
+    q = _right_lifted(1.0)
     assert _sole_height_difference(q) > 0.01
     bal = _balancer()
     m = _left_carries_all()
@@ -193,15 +200,6 @@ def test_a_foot_the_reference_has_in_the_air_is_not_lowered():
     for _ in range(300):
         out = bal.step(ref, m, DT)
     assert out.force_difference == 0.0
-
-
-def _right_lifted(fraction):
-    """The reset pose with the right sole lifted, level, by ``fraction`` of 1.8 cm."""
-    q = Q.copy()
-    q[9] -= 0.08 * fraction      # r_hip_pitch, knee and ankle pitch
-    q[10] += 0.16 * fraction
-    q[11] -= 0.08 * fraction
-    return q
 
 
 def _both_carry(q=Q):
@@ -255,8 +253,7 @@ def test_no_touchdown_raise_when_off_in_the_air_or_lifting(case):
     normal swing); or the loaded foot is being lifted (the start of a swing)."""
     bal = _balancer(touchdown_gain=0.0 if case == "off" else 1.0, damping_gain=0.0)
     lifted = _right_lifted(1.0)
-    m = Measurement(lifted, FLAT, _left_carries_all().sole_forces, np.zeros((2, 3))) \
-        if case == "unloaded" else _both_carry(lifted)
+    m = _left_carries_all(lifted) if case == "unloaded" else _both_carry(lifted)
     out = _descend(bal, m, up=case == "lifting")
     assert bal.touchdown.max() == 0.0
     assert abs(_sole_height_difference(out.q)
